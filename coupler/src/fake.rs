@@ -17,7 +17,7 @@
 //! velocity is `(z_i - z_i(old)) / dt`; the reported "adhesion" traction is a
 //! linear spring `k (p_i - z_i - (p0 - z0))` along z, Pa.
 
-use interface::exchange::{Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
+use interface::exchange::{Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport, Vec3};
 use interface::participant::{Participant, ParticipantError};
 use std::sync::Arc;
 
@@ -112,11 +112,11 @@ impl FakeSheet {
             }
         }
         let faces: Arc<[Face]> = Arc::from(faces);
-        let positions: Vec<[f64; 3]> = (0..n * n)
-            .map(|k| [(k % n) as f64 * cfg.h, (k / n) as f64 * cfg.h, cfg.z0])
+        let positions: Vec<Vec3> = (0..n * n)
+            .map(|k| Vec3::new((k % n) as f64 * cfg.h, (k / n) as f64 * cfg.h, cfg.z0))
             .collect();
         let z = vec![cfg.z0; n * n];
-        let state = InterfaceState::mesh(0.0, faces.clone(), positions, vec![[0.0; 3]; n * n]);
+        let state = InterfaceState::mesh(0.0, faces.clone(), positions, vec![Vec3::zeros(); n * n]);
         Self {
             cfg,
             faces,
@@ -182,7 +182,7 @@ impl Participant for FakeSheet {
             .map(|i| self.partner_height(partner, i).map(|p| p - c.partner_z0))
             .collect::<Result<_, _>>()?;
         let t = self.core.time + dt;
-        let mut force = [0.0; 3];
+        let mut force = Vec3::zeros();
         for i in 0..m {
             let mut k = c.diagonal * disp[i];
             if i > 0 {
@@ -193,10 +193,10 @@ impl Participant for FakeSheet {
             }
             let z = c.z0 + c.amplitude * (c.omega * t + self.phase(i)).sin() + c.gain * k;
             let st = &mut self.core.state;
-            st.velocities[i] = [0.0, 0.0, (z - self.core.z[i]) / dt];
+            st.velocities[i] = Vec3::new(0.0, 0.0, (z - self.core.z[i]) / dt);
             st.positions[i][2] = z;
             let tz = c.traction_stiffness * ((disp[i] + c.partner_z0 - z) - (c.partner_z0 - c.z0));
-            st.tractions[i] = [0.0, 0.0, tz];
+            st.tractions[i] = Vec3::new(0.0, 0.0, tz);
             force[2] += tz * c.h * c.h;
             self.core.z[i] = z;
         }
@@ -248,11 +248,11 @@ pub struct FakeArgs {
 pub fn serve(args: &FakeArgs) -> anyhow::Result<()> {
     let role = if args.role == "liquid" { Role::Liquid } else { Role::Solid };
     let mut p = FakeSheet::new(FakeConfig::default_for(role));
-    let opts = interface::ipc::ServeOptions {
+    let opts = transport::ipc::ServeOptions {
         startup_timeout_s: args.startup_timeout,
         ..Default::default()
     };
-    interface::ipc::serve(&mut p, &args.run_id, &opts)?;
+    transport::ipc::serve(&mut p, &args.run_id, &opts)?;
     Ok(())
 }
 

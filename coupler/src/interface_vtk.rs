@@ -4,43 +4,41 @@
 //! simulated time and at the end. The `.pvd` is rewritten after each frame,
 //! so an interrupted run leaves a readable series.
 
-use crate::replay::write_vtu;
+use anyhow::Context;
 use interface::exchange::{Geometry, InterfaceState, Role};
+use run_output::{FrameClock, OutputDir};
 use std::path::Path;
 
 /// The VTK series of one run.
 pub struct InterfaceVtk {
-    every_s: f64,
-    next_s: f64,
+    clock: FrameClock,
     series: Vec<(Role, Vec<[usize; 4]>, fem::vtk::PvdWriter)>,
 }
 
 impl InterfaceVtk {
-    /// Series for the mesh participants among `states`, in `out/vtk`. Writes
-    /// a frame every `every_s` seconds (0: only the first and the last).
-    pub fn create(out: &Path, every_s: f64, states: [(Role, &InterfaceState); 2]) -> anyhow::Result<Self> {
+    /// Series for the mesh participants among `states`, in `out/vtk` (listed
+    /// in the directory's manifest). Writes a frame every `every_s` seconds
+    /// of simulated time (infinite: only the first and the last).
+    pub fn create(out: &mut OutputDir, every_s: f64, states: [(Role, &InterfaceState); 2]) -> anyhow::Result<Self> {
+        let dir = out.file("vtk")?;
         let mut series = Vec::new();
         for (role, s) in states {
             if s.geometry == Geometry::Mesh {
                 let faces = s.faces.iter().map(|f| f.map(|n| n as usize)).collect();
-                let pvd = fem::vtk::PvdWriter::create(out.join("vtk").join(format!("{role}-interface.pvd")))?;
+                let pvd = fem::vtk::PvdWriter::create(dir.join(format!("{role}-interface.pvd")))?;
                 series.push((role, faces, pvd));
             }
         }
         Ok(Self {
-            every_s,
-            next_s: 0.0,
+            clock: FrameClock::new(every_s),
             series,
         })
     }
 
     /// Writes a frame of every series if `time_s` has reached the next output
-    /// time or `last` is set.
-    pub fn offer(&mut self, step: u64, time_s: f64, last: bool, states: [(Role, &InterfaceState); 2]) -> anyhow::Result<()> {
-        // A part in 1e9 of slack: a frame due at t must not slip a step
-        // because the summed time steps fall a rounding error short of t.
-        let due = |next: f64| time_s >= next * (1.0 - 1e-9);
-        if !(last || due(self.next_s)) {
+    /// time or `force` is set (the first and the last step).
+    pub fn offer(&mut self, step: u64, time_s: f64, force: bool, states: [(Role, &InterfaceState); 2]) -> anyhow::Result<()> {
+        if !(self.clock.due(time_s) || force) {
             return Ok(());
         }
         for (role, faces, pvd) in &mut self.series {
@@ -48,16 +46,21 @@ impl InterfaceVtk {
             let Some((_, state)) = states.iter().find(|(r, _)| r == role) else {
                 continue;
             };
-            write_vtu(&pvd.dir().join(&name), state, faces)?;
+            write_interface_vtu(&pvd.dir().join(&name), state, faces)?;
             pvd.push(time_s, &name)?;
-        }
-        if self.every_s > 0.0 {
-            while due(self.next_s) {
-                self.next_s += self.every_s;
-            }
-        } else {
-            self.next_s = f64::INFINITY;
         }
         Ok(())
     }
+}
+
+/// Writes one interface state as a quad surface `.vtu` (`fem::vtk`): node
+/// positions with the velocity and the applied traction as point data.
+pub fn write_interface_vtu(path: &Path, s: &InterfaceState, faces: &[[usize; 4]]) -> anyhow::Result<()> {
+    let fields = [
+        fem::vtk::Field::vector("velocity_m_per_s", &s.velocities),
+        fem::vtk::Field::vector("traction_pa", &s.tractions),
+    ];
+    let frame = fem::vtk::VtuFrame::quads(&s.positions, faces).point_data(&fields).time(s.time);
+    fem::vtk::write_vtu(path, &frame).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
 }

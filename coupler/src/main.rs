@@ -10,7 +10,7 @@ use std::process::ExitCode;
 mod acceleration;
 mod fake;
 mod interface_vtk;
-mod ipc_link;
+
 mod plot;
 mod probe;
 mod record;
@@ -20,10 +20,6 @@ mod scene_check;
 mod schemes;
 mod solvers;
 mod supervise;
-mod transport;
-
-/// Exit code for bad input (usage, scene or mesh errors).
-pub const EXIT_USAGE: u8 = 2;
 
 #[derive(Parser)]
 #[command(name = "coupler", version, about = "mmcl co-simulation coupler and tools")]
@@ -94,11 +90,35 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
-            if err.downcast_ref::<probe::UsageError>().is_some() || err.downcast_ref::<interface::scene::SceneError>().is_some() {
-                ExitCode::from(EXIT_USAGE)
-            } else {
-                ExitCode::FAILURE
-            }
+            ExitCode::from(exit_code(&err))
         }
     }
+}
+
+/// Exit code for bad input: usage, a scene error, an output directory or
+/// run id in use.
+pub const EXIT_USAGE: u8 = 2;
+/// Exit code of a run a step guard stopped (a solver went unstable), as
+/// for the standalone solvers.
+pub const EXIT_UNSTABLE: u8 = 3;
+
+fn exit_code(err: &anyhow::Error) -> u8 {
+    use interface::participant::ParticipantError;
+    for cause in err.chain() {
+        if let Some(transport::LinkError::Participant {
+            error: ParticipantError::Unstable(_),
+            ..
+        }) = cause.downcast_ref()
+        {
+            return EXIT_UNSTABLE;
+        }
+        let usage = cause.downcast_ref::<probe::UsageError>().is_some()
+            || cause.downcast_ref::<interface::scene::SceneError>().is_some()
+            || matches!(cause.downcast_ref(), Some(run_output::OutputError::InUse { .. }))
+            || matches!(cause.downcast_ref(), Some(transport::ipc::IpcError::RunIdInUse { .. }));
+        if usage {
+            return EXIT_USAGE;
+        }
+    }
+    1
 }

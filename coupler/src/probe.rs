@@ -124,24 +124,24 @@ fn validate(args: &ProbeArgs) -> Result<Probe, UsageError> {
 }
 
 fn diagonal(xx: f64, yy: f64, zz: f64) -> Tensor {
-    [[xx, 0.0, 0.0], [0.0, yy, 0.0], [0.0, 0.0, zz]]
+    Tensor::from_diagonal(&fem::Vec3::new(xx, yy, zz))
 }
 
 fn components(t: &Tensor) -> Value {
     json!({
-        "xx": t[0][0], "yy": t[1][1], "zz": t[2][2],
-        "xy": t[0][1], "xz": t[0][2], "yx": t[1][0], "yz": t[1][2], "zx": t[2][0], "zy": t[2][1],
+        "xx": t[(0, 0)], "yy": t[(1, 1)], "zz": t[(2, 2)],
+        "xy": t[(0, 1)], "xz": t[(0, 2)], "yx": t[(1, 0)], "yz": t[(1, 2)], "zx": t[(2, 0)], "zy": t[(2, 1)],
     })
 }
 
 /// Largest |q - c| over the diagonal, relative to the largest |c| (the
 /// off-diagonal components are zero in the closed forms).
 fn max_rel_diff(c: &Tensor, q: &Tensor) -> f64 {
-    let scale = (0..3).map(|i| c[i][i].abs()).fold(0.0, f64::max);
+    let scale = (0..3).map(|i| c[(i, i)].abs()).fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for i in 0..3 {
         for j in 0..3 {
-            worst = worst.max((q[i][j] - c[i][j]).abs());
+            worst = worst.max((q[(i, j)] - c[(i, j)]).abs());
         }
     }
     if scale > 0.0 {
@@ -181,11 +181,11 @@ pub fn run(args: &ProbeArgs) -> Result<()> {
             "closed_form": components(&closed),
             "quadrature": components(&quad),
             "max_rel_diff": diff,
-            "normal_traction_pa": -closed[2][2],
+            "normal_traction_pa": -closed[(2, 2)],
         });
         if let Some(pr) = &printed {
             out["radius_m"] = json!(p.radius);
-            out["as_printed"] = json!({"xx": pr[0][0], "yy": pr[1][1], "zz": pr[2][2]});
+            out["as_printed"] = json!({"xx": pr[(0, 0)], "yy": pr[(1, 1)], "zz": pr[(2, 2)]});
         }
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
@@ -210,13 +210,13 @@ pub fn run(args: &ProbeArgs) -> Result<()> {
     };
     println!("{:>4} {:>24} {:>24} {:>24}", "", cf_name, "quadrature (2.15)", pr_name);
     for (name, i) in [("xx", 0), ("yy", 1), ("zz", 2)] {
-        let pr = printed.as_ref().map(|t| format!("{:+.15e}", t[i][i])).unwrap_or_default();
-        println!("{name:>4} {:>+24.15e} {:>+24.15e} {:>24}", closed[i][i], quad[i][i], pr);
+        let pr = printed.as_ref().map(|t| format!("{:+.15e}", t[(i, i)])).unwrap_or_default();
+        println!("{name:>4} {:>+24.15e} {:>+24.15e} {:>24}", closed[(i, i)], quad[(i, i)], pr);
     }
     println!("max relative difference, closed form vs quadrature: {diff:.2e}");
     println!(
         "normal traction on a surface facing the partner: {:+.6e} Pa (positive = repulsive)",
-        -closed[2][2]
+        -closed[(2, 2)]
     );
     if printed.is_some() {
         println!("note: (2.20) as printed has the wrong sign on its middle term; the closed form column uses the corrected formula");

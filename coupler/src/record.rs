@@ -1,4 +1,4 @@
-//! MCAP recording of a run (design §6).
+//! MCAP recording of a run (see docs/architecture.md).
 //!
 //! * zstd-compressed chunks, with summary, chunk and message indexes.
 //! * Every channel has a schema, all JSON Schema with JSON messages:
@@ -22,7 +22,7 @@
 
 use crate::schemes::StepLog;
 use anyhow::Context;
-use interface::exchange::{Geometry, InterfaceDescription, InterfaceState, Observables, Role};
+use interface::exchange::{Geometry, InterfaceDescription, InterfaceState, Observables, Role, Vec3};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -141,7 +141,7 @@ pub fn point_cloud(state: &InterfaceState, step: u64) -> Value {
     let mut data = Vec::with_capacity(state.node_count() * 72);
     for i in 0..state.node_count() {
         for v in [state.positions[i], state.velocities[i], state.tractions[i]] {
-            for x in v {
+            for x in v.iter() {
                 data.extend_from_slice(&x.to_le_bytes());
             }
         }
@@ -170,9 +170,9 @@ pub fn decode_point_cloud(msg: &Value, state: &mut InterfaceState) -> Option<()>
     let f = |k: usize| f64::from_le_bytes(data[8 * k..8 * k + 8].try_into().unwrap());
     for i in 0..n {
         let b = 9 * i;
-        state.positions[i] = [f(b), f(b + 1), f(b + 2)];
-        state.velocities[i] = [f(b + 3), f(b + 4), f(b + 5)];
-        state.tractions[i] = [f(b + 6), f(b + 7), f(b + 8)];
+        state.positions[i] = Vec3::new(f(b), f(b + 1), f(b + 2));
+        state.velocities[i] = Vec3::new(f(b + 3), f(b + 4), f(b + 5));
+        state.tractions[i] = Vec3::new(f(b + 6), f(b + 7), f(b + 8));
     }
     state.time = msg.get("time_s")?.as_f64()?;
     Some(())
@@ -183,8 +183,9 @@ pub fn rigid_pose(state: &InterfaceState, step: u64) -> Value {
     let g = if state.geometry == Geometry::Sphere { "sphere" } else { "plate" };
     json!({
         "step": step, "time_s": state.time, "geometry": g,
-        "point_m": state.rigid.point, "normal": state.rigid.normal, "radius_m": state.rigid.radius,
-        "velocity_m_per_s": state.rigid.velocity, "force_n": state.force,
+        "point_m": <[f64; 3]>::from(state.rigid.point), "normal": <[f64; 3]>::from(state.rigid.normal),
+        "radius_m": state.rigid.radius,
+        "velocity_m_per_s": <[f64; 3]>::from(state.rigid.velocity), "force_n": <[f64; 3]>::from(state.force),
     })
 }
 
@@ -203,7 +204,7 @@ impl Recorder {
     /// Creates `path` and writes the metadata and both topologies.
     pub fn create(
         path: &Path,
-        record_every: usize,
+        record_every: u64,
         metadata: &[(&str, BTreeMap<String, String>)],
         descs: [&InterfaceDescription; 2],
     ) -> anyhow::Result<Self> {
@@ -223,7 +224,7 @@ impl Recorder {
             writer,
             channels: BTreeMap::new(),
             seq: 0,
-            record_every: record_every.max(1) as u64,
+            record_every: record_every.max(1),
             last_recorded: None,
             counts: BTreeMap::new(),
         };

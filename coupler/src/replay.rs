@@ -14,10 +14,11 @@
 //!   `record_every = 1` and an explicit scheme (an implicit step's last
 //!   partner iterate is not recorded).
 
+use crate::interface_vtk::write_interface_vtu;
 use crate::record::{decode_point_cloud, LOG_TIME_SCALE};
 use anyhow::{bail, Context};
-use interface::exchange::{Face, Geometry, InterfaceState, RigidPose, Role};
-use interface::scene::Scene;
+use interface::exchange::{Face, Geometry, InterfaceState, RigidPose, Role, Vec3};
+use interface::scene::Plan;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -220,7 +221,7 @@ fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
             decode_point_cloud(v, &mut s).context("bad interface message")?;
             let step = v.get("step").and_then(Value::as_u64).unwrap_or(0);
             let name = format!("{role}-interface-{step:06}.vtu");
-            write_vtu(&out.join(&name), &s, &faces)?;
+            write_interface_vtu(&out.join(&name), &s, &faces)?;
             let pvd = match &mut pvd {
                 Some(p) => p,
                 None => pvd.insert(fem::vtk::PvdWriter::create(out.join(format!("{role}-interface.pvd")))?),
@@ -232,19 +233,6 @@ fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
     let (k, r) = table(&steps);
     write_csv(&out.join("steps.csv"), &k, &r)?;
     println!("exported to {}", out.display());
-    Ok(())
-}
-
-/// Writes one interface state as a quad surface `.vtu` (fem::vtk).
-pub(crate) fn write_vtu(path: &Path, s: &InterfaceState, faces: &[[usize; 4]]) -> anyhow::Result<()> {
-    let vec3 = |v: &[[f64; 3]]| -> Vec<fem::Vec3> { v.iter().map(|&p| fem::Vec3::from(p)).collect() };
-    let (x, v, t) = (vec3(&s.positions), vec3(&s.velocities), vec3(&s.tractions));
-    let fields = [
-        fem::vtk::Field::vector("velocity_m_per_s", &v),
-        fem::vtk::Field::vector("traction_pa", &t),
-    ];
-    let frame = fem::vtk::VtuFrame::quads(&x, faces).point_data(&fields).time(s.time);
-    fem::vtk::write_vtu(path, &frame).with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
 
@@ -298,7 +286,8 @@ fn states(rec: &Recording, role: Role) -> anyhow::Result<BTreeMap<u64, Interface
         out.insert(v.get("step").and_then(Value::as_u64).unwrap_or(0), s);
     }
     for v in rec.on(&format!("/{role}/rigid")) {
-        let arr = |k: &str| -> [f64; 3] { serde_json::from_value(v.get(k).cloned().unwrap_or_default()).unwrap_or([0.0; 3]) };
+        let arr =
+            |k: &str| -> Vec3 { Vec3::from(serde_json::from_value::<[f64; 3]>(v.get(k).cloned().unwrap_or_default()).unwrap_or([0.0; 3])) };
         let sphere = v.get("geometry").and_then(Value::as_str) == Some("sphere");
         let mut s = InterfaceState::none();
         s.geometry = if sphere { Geometry::Sphere } else { Geometry::Plate };
@@ -334,8 +323,8 @@ pub fn drive(rec: &Recording, role: Role, max_steps: Option<u64>) -> anyhow::Res
             .get("scene")
             .and_then(|m| m.get("toml"))
             .context("recording has no scene")?;
-        let scene = Scene::from_toml_str(toml, "recorded scene", Path::new("."))?;
-        crate::solvers::participant(&scene, role)?
+        let plan = Plan::from_toml_str(toml, "recorded scene", Path::new("."))?;
+        crate::solvers::participant(&plan, role)?
     };
     let own = states(rec, role)?;
     let partner = states(rec, role.partner())?;

@@ -1,35 +1,36 @@
 //! `coupler run`: one co-simulation, in three processes over iceoryx2 (the
 //! default) or in one process (`--in-process`), with MCAP recording.
 //!
-//! Output directory (`--out`, default `out/<scene name>`):
+//! Output directory (`--out`, default `out/<scene name>`; owned by the run,
+//! see `run_output::OutputDir`):
 //! * `recording.mcap`: see `record`;
-//! * `steps.csv`: one row per step (iterations, residuals, wall time);
+//! * `steps.csv`: one row per step (iterations, residuals, wall time),
+//!   flushed per row;
 //! * `observables.csv`: one row per recorded step (both participants'
-//!   observables, prefixed `liquid.` / `solid.`);
+//!   observables, prefixed `liquid.` / `solid.`), flushed per row;
 //! * `summary.json`: mode, steps, wall time, time per exchange.
 
 use crate::interface_vtk::InterfaceVtk;
-use crate::ipc_link::IpcLink;
 use crate::record::Recorder;
 use crate::schemes::{Coupling, SchemeConfig, StepLog};
 use crate::supervise::{exe_dir, Supervisor};
-use crate::transport::{Link, LinkError, LocalLink};
 use anyhow::{bail, Context};
 use interface::exchange::{Observables, Role};
-use interface::ipc::{self, signals};
-use interface::scene::{CouplingScheme, Scene, TimeStep};
+use interface::scene::{CouplingScheme, Overrides, Plan, TimeStep};
+use run_output::{progress_bar, write_json, CsvSeries, OutputDir};
 use std::collections::BTreeMap;
 use std::ffi::OsString;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use transport::ipc::{self, signals, IpcLink};
+use transport::{Link, LinkError, LocalLink};
 
 /// Arguments of `coupler run`.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct RunArgs {
     /// Scene file (TOML).
     pub scene: PathBuf,
-    /// Output directory (default: out/<scene name>).
+    /// Output directory (default: `out/<scene name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Simulated end time, s (default: the scene's `time.end_time_s`).
@@ -63,7 +64,7 @@ pub struct RunArgs {
     pub acceleration: Option<String>,
     /// Record every n-th step (default: the scene's output.record_every).
     #[arg(long)]
-    pub record_every: Option<usize>,
+    pub record_every: Option<u64>,
     /// Stop after this many steps.
     #[arg(long)]
     pub max_steps: Option<u64>,
@@ -158,8 +159,8 @@ pub fn serve_solver(args: &ServeSolverArgs) -> anyhow::Result<()> {
         "solid" => Role::Solid,
         other => bail!("--role {other}: expected liquid or solid"),
     };
-    let scene = Scene::from_file(&args.scene)?;
-    let mut p = crate::solvers::participant(&scene, role)?;
+    let plan = Plan::from_file(&args.scene)?;
+    let mut p = crate::solvers::participant(&plan, role)?;
     ipc::serve(&mut p, &args.run_id, &Default::default())?;
     Ok(())
 }
@@ -184,36 +185,41 @@ pub fn thread_budget(total: usize, scheme: CouplingScheme) -> (usize, usize) {
     }
 }
 
-fn local_participant(scene: &Scene, role: Role, fake: bool) -> anyhow::Result<Box<dyn interface::participant::Participant>> {
+fn local_participant(plan: &Plan, role: Role, fake: bool) -> anyhow::Result<Box<dyn interface::participant::Participant>> {
     if fake {
         return Ok(Box::new(crate::fake::FakeSheet::new(crate::fake::FakeConfig::default_for(role))));
     }
-    crate::solvers::participant(scene, role)
+    crate::solvers::participant(plan, role)
+}
+
+impl RunArgs {
+    /// The flags that override scene keys; each goes through its key's check.
+    pub fn overrides(&self) -> Overrides {
+        Overrides {
+            end_time_s: self.end_time,
+            threads: self.threads,
+            peer_timeout_s: self.peer_timeout,
+            scheme: self.scheme.clone(),
+            acceleration: self.acceleration.clone(),
+            record_every: self.record_every,
+            ..Default::default()
+        }
+    }
 }
 
 /// Runs the co-simulation and returns its summary.
 pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
     signals::install();
-    let scene = Scene::from_file(&args.scene)?;
-    let scene_text = std::fs::read_to_string(&args.scene).unwrap_or_default();
-    let end_time = args.end_time.unwrap_or(scene.time.end_time_s);
-    if !(end_time > 0.0 && end_time.is_finite()) {
-        bail!("--end-time must be a positive number of seconds, got {end_time}");
+    let plan = Plan::from_file_with(&args.scene, &args.overrides())?;
+    let end_time = plan.time.end_time_s;
+    let out_path = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&plan.name));
+    let mut out = OutputDir::claim(&out_path)?;
+    let cfg: SchemeConfig = plan.coupling.clone();
+    let peer_timeout = Duration::from_secs_f64(cfg.peer_timeout_s);
+    let (threads_l, threads_s) = thread_budget(cfg.threads, cfg.scheme);
+    if args.attach && args.run_id.is_none() {
+        bail!("--attach needs --run-id: the solvers you start by hand join the run by its id (see scripts/launch --print)");
     }
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let mut cfg: SchemeConfig = scene.coupling.clone();
-    if let Some(s) = &args.scheme {
-        cfg.scheme = serde_json::from_value(serde_json::Value::String(s.clone())).map_err(|_| {
-            anyhow::anyhow!("--scheme {s}: expected serial-explicit, parallel-explicit, serial-implicit or parallel-implicit")
-        })?;
-    }
-    if let Some(a) = &args.acceleration {
-        cfg.acceleration = serde_json::from_value(serde_json::Value::String(a.clone()))
-            .map_err(|_| anyhow::anyhow!("--acceleration {a}: expected none, constant, aitken or iqn-ils"))?;
-    }
-    let peer_timeout = Duration::from_secs_f64(args.peer_timeout.unwrap_or(scene.coupling.peer_timeout_s).max(0.1));
-    let (threads_l, threads_s) = thread_budget(args.threads.unwrap_or(scene.coupling.threads), cfg.scheme);
     let run_id = args.run_id.clone().unwrap_or_else(ipc::new_run_id);
     let mode = if args.in_process { "in-process" } else { "ipc" };
 
@@ -222,8 +228,8 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
     let mut _node = None;
     let (liquid, solid): (Box<dyn Link>, Box<dyn Link>) = if args.in_process {
         (
-            Box::new(LocalLink::new(local_participant(&scene, Role::Liquid, args.fake)?)),
-            Box::new(LocalLink::new(local_participant(&scene, Role::Solid, args.fake)?)),
+            Box::new(LocalLink::new(local_participant(&plan, Role::Liquid, args.fake)?)),
+            Box::new(LocalLink::new(local_participant(&plan, Role::Solid, args.fake)?)),
         )
     } else {
         ipc::validate_run_id(&run_id)?;
@@ -231,8 +237,16 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         if cleaned > 0 {
             tracing::info!(cleaned, "removed stale shared memory of dead processes");
         }
+        ipc::claim_run_id(&run_id, !args.attach)?;
         let node = ipc::create_node(&run_id, "coupler")?;
-        let startup = peer_timeout.max(Duration::from_secs(60));
+        // Spawned solvers may take a while to build their models; solvers
+        // started by hand get the peer timeout, and the id to join is printed.
+        let startup = if args.attach {
+            eprintln!("run id {run_id}: waiting up to {} s for the solvers to join", cfg.peer_timeout_s);
+            peer_timeout
+        } else {
+            peer_timeout.max(Duration::from_secs(60))
+        };
         let mut links: Vec<Box<dyn Link>> = Vec::new();
         let mut procs = Vec::new();
         for role in [Role::Liquid, Role::Solid] {
@@ -297,18 +311,18 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
     runmeta.insert("fake".to_string(), args.fake.to_string());
     runmeta.insert("end_time_s".to_string(), format!("{end_time:e}"));
     let mut scenemeta = BTreeMap::new();
-    scenemeta.insert("name".to_string(), scene.name.clone());
-    scenemeta.insert("toml".to_string(), scene_text);
+    scenemeta.insert("name".to_string(), plan.name.clone());
+    scenemeta.insert("toml".to_string(), plan.source.clone());
     let ld = coupling.link(Role::Liquid).description().clone();
     let sd = coupling.link(Role::Solid).description().clone();
     let mut recorder = Some(Recorder::create(
-        &out.join("recording.mcap"),
-        args.record_every.unwrap_or(scene.output.record_every),
+        &out.file("recording.mcap")?,
+        plan.output.record_every,
         &[("scene", scenemeta), ("versions", versions), ("run", runmeta)],
         [&ld, &sd],
     )?);
 
-    let result = step_loop(&mut coupling, &scene, end_time, args, &out, &mut recorder);
+    let result = step_loop(&mut coupling, &plan, args, &mut out, &mut recorder);
     // Stop the participants whatever happened, then close the recording.
     let stop_err = match &result {
         Ok(_) => coupling.shutdown().err(),
@@ -338,11 +352,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
     for n in &notes {
         tracing::warn!("{n}");
     }
-    let exchanges = if cfg.scheme == CouplingScheme::SerialExplicit || cfg.scheme == CouplingScheme::ParallelExplicit {
-        2 * steps
-    } else {
-        2 * iterations
-    };
+    let exchanges = if cfg.scheme.is_implicit() { 2 * iterations } else { 2 * steps };
     let summary = RunSummary {
         mode: mode.into(),
         run_id,
@@ -353,7 +363,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         wall_per_exchange_s: if exchanges > 0 { wall / exchanges as f64 } else { 0.0 },
         recorded,
     };
-    std::fs::write(out.join("summary.json"), serde_json::to_vec_pretty(&summary)?)?;
+    write_json(&out.file("summary.json")?, &serde_json::to_value(&summary)?)?;
     Ok(summary)
 }
 
@@ -366,7 +376,7 @@ fn with_notes(e: anyhow::Error, notes: &[String]) -> anyhow::Error {
 }
 
 /// A watch for a solver started by hand: its iceoryx2 node must stay alive.
-fn attached_watch(run_id: &str, role: Role) -> crate::ipc_link::Watch {
+fn attached_watch(run_id: &str, role: Role) -> ipc::Watch {
     let name = ipc::node_name(run_id, role.name());
     let mut seen = false;
     let mut last = Instant::now() - Duration::from_secs(1);
@@ -387,32 +397,30 @@ fn attached_watch(run_id: &str, role: Role) -> crate::ipc_link::Watch {
     })
 }
 
-fn csv_header(names: &[String]) -> String {
-    let mut s = String::from("step,time_s");
-    for n in names {
-        s.push(',');
-        s.push_str(n);
-    }
-    s.push('\n');
-    s
-}
-
 /// The stepping loop; returns (steps, iterations, wall seconds).
 fn step_loop(
     coupling: &mut Coupling,
-    scene: &Scene,
-    end_time: f64,
+    plan: &Plan,
     args: &RunArgs,
-    out: &Path,
+    out: &mut OutputDir,
     recorder: &mut Option<Recorder>,
 ) -> anyhow::Result<(u64, u64, f64)> {
-    let mut steps_csv = std::io::BufWriter::new(std::fs::File::create(out.join("steps.csv"))?);
-    writeln!(
-        steps_csv,
-        "step,time_s,dt_s,iterations,converged,residual_position,residual_traction,wall_s"
+    let end_time = plan.time.end_time_s;
+    let mut steps_csv = CsvSeries::create(
+        &out.file("steps.csv")?,
+        &[
+            "step",
+            "time_s",
+            "dt_s",
+            "iterations",
+            "converged",
+            "residual_position",
+            "residual_traction",
+            "wall_s",
+        ],
     )?;
-    let mut obs_csv = std::io::BufWriter::new(std::fs::File::create(out.join("observables.csv"))?);
-    let mut obs_names: Option<Vec<String>> = None;
+    let obs_path = out.file("observables.csv")?;
+    let mut obs_csv: Option<(CsvSeries, Vec<String>)> = None;
     let mut record = |coupling: &mut Coupling, log: Option<(&StepLog, f64)>, rec: &mut Recorder| -> anyhow::Result<()> {
         let ol = coupling.link(Role::Liquid).observables()?;
         let os = coupling.link(Role::Solid).observables()?;
@@ -427,46 +435,42 @@ fn step_loop(
             [(Role::Liquid, &ol), (Role::Solid, &os)],
         )?;
         let flat: Vec<(String, f64)> = prefixed(&ol, "liquid").into_iter().chain(prefixed(&os, "solid")).collect();
-        let names = obs_names.get_or_insert_with(|| flat.iter().map(|(k, _)| k.clone()).collect());
-        if step == 0 {
-            obs_csv.write_all(csv_header(names).as_bytes())?;
+        if obs_csv.is_none() {
+            let names: Vec<String> = flat.iter().map(|(k, _)| k.clone()).collect();
+            let header: Vec<String> = ["step".to_string(), "time_s".to_string()]
+                .into_iter()
+                .chain(names.iter().cloned())
+                .collect();
+            obs_csv = Some((CsvSeries::create(&obs_path, &header)?, names));
         }
+        let (csv, names) = obs_csv.as_mut().expect("created above");
         let t = coupling.state(Role::Liquid).time.max(coupling.state(Role::Solid).time);
-        let mut line = format!("{step},{t:e}");
+        let mut cells = vec![step.to_string(), format!("{t:e}")];
         for n in names.iter() {
             let v = flat.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap_or(f64::NAN);
-            line.push_str(&format!(",{v:e}"));
+            cells.push(format!("{v:e}"));
         }
-        line.push('\n');
-        obs_csv.write_all(line.as_bytes())?;
+        csv.row_cells(&cells)?;
         Ok(())
     };
     if let Some(rec) = recorder.as_mut() {
         record(coupling, None, rec)?;
     }
-    let fixed_dt = match scene.time.dt_s {
+    let fixed_dt = match plan.time.dt_s {
         TimeStep::Fixed(dt) => Some(dt),
         TimeStep::Auto => None,
     };
-    let safety = scene.time.safety_factor;
+    let safety = plan.time.safety_factor;
     let max_steps = args.max_steps.unwrap_or(u64::MAX);
     let estimate = fixed_dt.map(|dt| (end_time / dt).ceil() as u64).unwrap_or(0).min(max_steps);
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(estimate)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} step {pos}/{len} {msg} [{elapsed_precise} < {eta_precise}]")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let mut vtk = if scene.output.vtk {
+    let bar = progress_bar(!args.quiet, estimate);
+    let mut vtk = if plan.output.vtk {
         let states = [
             (Role::Liquid, coupling.state(Role::Liquid)),
             (Role::Solid, coupling.state(Role::Solid)),
         ];
-        let mut v = InterfaceVtk::create(out, scene.output.every_s, states)?;
-        v.offer(0, coupling.time(), false, states)?;
+        let mut v = InterfaceVtk::create(out, plan.output.frames.interval_s(), states)?;
+        v.offer(0, coupling.time(), true, states)?;
         Some(v)
     } else {
         None
@@ -492,11 +496,16 @@ fn step_loop(
         let log = coupling.step(dt)?;
         let wall = t0.elapsed().as_secs_f64();
         iterations += log.iterations as u64;
-        writeln!(
-            steps_csv,
-            "{},{:e},{:e},{},{},{:e},{:e},{:e}",
-            log.step, log.time_s, log.dt_s, log.iterations, log.converged, log.residual_position, log.residual_traction, wall
-        )?;
+        steps_csv.row_cells(&[
+            log.step.to_string(),
+            format!("{:e}", log.time_s),
+            format!("{:e}", log.dt_s),
+            log.iterations.to_string(),
+            log.converged.to_string(),
+            format!("{:e}", log.residual_position),
+            format!("{:e}", log.residual_traction),
+            format!("{wall:e}"),
+        ])?;
         let last = coupling.time() >= end_time - eps || coupling.steps() >= max_steps;
         if let Some(rec) = recorder.as_mut() {
             if rec.wants(log.step, last) {
@@ -527,8 +536,6 @@ fn step_loop(
         );
     }
     bar.finish_and_clear();
-    steps_csv.flush()?;
-    obs_csv.flush()?;
     Ok((coupling.steps(), iterations, started.elapsed().as_secs_f64()))
 }
 
@@ -541,8 +548,8 @@ fn prefixed(o: &Observables, p: &str) -> Vec<(String, f64)> {
 /// the scene from a file) and runs it with default options.
 #[allow(dead_code)] // for main's default job (no subcommand)
 pub fn run_embedded(toml: &str) -> anyhow::Result<()> {
-    let scene = Scene::from_toml_str(toml, "embedded scene", Path::new("."))?;
-    let out = PathBuf::from("out").join(&scene.name);
+    let plan = Plan::from_toml_str(toml, "embedded scene", Path::new("."))?;
+    let out = PathBuf::from("out").join(&plan.name);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let path = out.join("scene.toml");
     std::fs::write(&path, toml).with_context(|| format!("writing {}", path.display()))?;

@@ -2,8 +2,7 @@
 //! run would build (meshes, counts, quality, time steps), without running it.
 
 use anyhow::Result;
-use fem::scene_mesh::{liquid_mesh, substrate_mesh};
-use interface::scene::{Scene, SubstrateKind, TimeStep};
+use interface::scene::{Bodies, Plan, SubstratePlan, TimeStep};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -19,70 +18,95 @@ pub struct CheckArgs {
 
 /// Validates the scene, builds its meshes and prints the summary.
 pub fn run(args: &CheckArgs) -> Result<()> {
-    let scene = Scene::from_file(&args.file)?;
-    let report = summarise(&scene)?;
+    let plan = Plan::from_file(&args.file)?;
+    let report = summarise(&plan)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_text(&scene, &report);
+        print_text(&plan, &report);
     }
     Ok(())
 }
 
-/// The JSON summary of a validated scene.
-pub fn summarise(scene: &Scene) -> Result<serde_json::Value> {
-    let liquid = match &scene.liquid {
+/// The JSON summary of a validated scene: the meshes come from the solvers'
+/// own builders, so the counts, volume and area are those of the meshes
+/// that run.
+#[cfg(feature = "solvers")]
+pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
+    let liquid = match plan.liquid() {
         Some(l) => {
-            let mesh = liquid_mesh(scene)?;
-            let surface = mesh.boundary_quads().len();
+            let build = liquid_solver::build::LiquidBuild::from_plan(plan).map_err(crate::solvers::liquid_error)?;
+            let mesh = &build.mesh;
+            let faces = mesh.boundary_quads();
             json!({
-                "shape": l.shape,
+                "shape": l.body.shape_name(),
                 "nodes": mesh.n_nodes(),
                 "elements": mesh.n_elements(),
-                "surface_faces": surface,
-                "min_scaled_jacobian": fem::quality::min_scaled_jacobian(&mesh),
-                "volume_m3": fem::quality::mesh_volume(&mesh),
+                "surface_faces": faces.len(),
+                "min_scaled_jacobian": fem::quality::min_scaled_jacobian(mesh),
+                "volume_m3": fem::surface::enclosed_volume(&mesh.nodes, &faces),
+                "nominal_volume_m3": build.nominal_volume_m3,
+                "surface_area_m2": fem::surface::total_area(&mesh.nodes, &faces),
             })
         }
         None => json!({"shape": null, "nodes": 0, "elements": 0, "surface_faces": 0}),
     };
-    let kind = scene.substrate.kind;
-    let substrate = match substrate_mesh(scene)? {
-        Some(mesh) => json!({
-            "kind": kind.as_str(),
-            "nodes": mesh.n_nodes(),
-            "elements": mesh.n_elements(),
-            "surface_faces": mesh.face_sets.get("top").map_or(0, Vec::len),
-            "min_scaled_jacobian": fem::quality::min_scaled_jacobian(&mesh),
-        }),
-        None => json!({"kind": kind.as_str(), "nodes": 0, "elements": 0, "surface_faces": 0}),
+    let elastic = match &plan.bodies {
+        Bodies::Wetting {
+            substrate: SubstratePlan::Elastic(e),
+            ..
+        }
+        | Bodies::LoadedSubstrate { substrate: e, .. } => Some(e),
+        _ => None,
     };
-    let (dt, steps) = match scene.time.dt_s {
-        TimeStep::Fixed(dt) => (json!(dt), json!((scene.time.end_time_s / dt).ceil() as u64)),
+    let kind = plan.substrate_kind();
+    let substrate = match elastic {
+        Some(e) => {
+            let mesh = solid_solver::config::CylinderGeometry::of(e).mesh();
+            json!({
+                "kind": kind,
+                "nodes": mesh.n_nodes(),
+                "elements": mesh.n_elements(),
+                "surface_faces": mesh.face_sets.get("top").map_or(0, Vec::len),
+                "min_scaled_jacobian": fem::quality::min_scaled_jacobian(&mesh),
+            })
+        }
+        None => json!({"kind": kind, "nodes": 0, "elements": 0, "surface_faces": 0}),
+    };
+    let (dt, steps) = match plan.time.dt_s {
+        TimeStep::Fixed(dt) => (json!(dt), json!((plan.time.end_time_s / dt).ceil() as u64)),
         TimeStep::Auto => (json!("auto"), serde_json::Value::Null),
     };
+    let wetting = matches!(plan.bodies, Bodies::Wetting { .. });
     Ok(json!({
-        "scene": scene.name,
+        "scene": plan.name,
         "liquid": liquid,
         "substrate": substrate,
-        "ignored_keys": scene.ignored_keys(),
-        "adhesion": scene.adhesion.is_some(),
-        "wetting": kind != SubstrateKind::None,
+        "ignored_keys": plan.ignored_keys,
+        "adhesion": wetting,
+        "wetting": wetting,
         "coupling": {
-            "scheme": scene.coupling.scheme,
-            "acceleration": scene.coupling.acceleration,
+            "scheme": plan.coupling.scheme,
+            "acceleration": plan.coupling.acceleration,
         },
-        "time": {"dt_s": dt, "end_time_s": scene.time.end_time_s, "steps": steps},
+        "time": {"dt_s": dt, "end_time_s": plan.time.end_time_s, "steps": steps},
+        "estimated_memory_bytes": plan.estimated_memory_bytes(),
     }))
 }
 
-fn print_text(scene: &Scene, r: &serde_json::Value) {
-    println!("scene `{}` is valid", scene.name);
-    if !scene.description.is_empty() {
-        println!("  {}", scene.description);
+/// Without the solver libraries the meshes cannot be built.
+#[cfg(not(feature = "solvers"))]
+pub fn summarise(_plan: &Plan) -> Result<serde_json::Value> {
+    anyhow::bail!("this coupler was built without the `solvers` feature: `scene check` needs the solvers' mesh builders")
+}
+
+fn print_text(plan: &Plan, r: &serde_json::Value) {
+    println!("scene `{}` is valid", plan.name);
+    if !plan.description.is_empty() {
+        println!("  {}", plan.description);
     }
     let l = &r["liquid"];
-    if scene.liquid.is_some() {
+    if plan.liquid().is_some() {
         println!(
             "  liquid:    {} mesh, {} nodes, {} elements, {} surface faces, min scaled Jacobian {:.3}",
             l["shape"].as_str().unwrap_or("?"),
@@ -95,30 +119,30 @@ fn print_text(scene: &Scene, r: &serde_json::Value) {
         println!("  liquid:    none (standalone substrate scene)");
     }
     let s = &r["substrate"];
-    match scene.substrate.kind {
-        SubstrateKind::Elastic => println!("  substrate: elastic, {} nodes, {} elements", s["nodes"], s["elements"]),
-        SubstrateKind::None => println!("  substrate: none (free liquid; no adhesion, no wetting terms)"),
+    match plan.substrate_kind() {
+        "elastic" => println!("  substrate: elastic, {} nodes, {} elements", s["nodes"], s["elements"]),
+        "none" => println!("  substrate: none (free liquid; no adhesion, no wetting terms)"),
         k => println!("  substrate: {k} (closed-form adhesion, no mesh)"),
     }
-    if let Some(a) = &scene.adhesion {
+    if let Bodies::Wetting { adhesion: a, .. } = &plan.bodies {
         println!(
             "  adhesion:  LJ 12-6, sigma {:e} m, epsilon {:e} J, cutoff {:e} m, eta {}",
             a.sigma_m, a.epsilon_j, a.cutoff_m, a.coarse_graining_eta
         );
     }
-    for key in scene.ignored_keys() {
+    for key in &plan.ignored_keys {
         println!(
             "  note:      `{key}` is not used by substrate.kind = \"{}\" and is ignored",
-            scene.substrate.kind
+            plan.substrate_kind()
         );
     }
     let t = &r["time"];
     println!(
         "  time:      dt {} s, end {:e} s, steps {}",
-        t["dt_s"], scene.time.end_time_s, t["steps"]
+        t["dt_s"], plan.time.end_time_s, t["steps"]
     );
     println!(
         "  coupling:  {:?}, acceleration {:?}",
-        scene.coupling.scheme, scene.coupling.acceleration
+        plan.coupling.scheme, plan.coupling.acceleration
     );
 }

@@ -1,6 +1,5 @@
-//! Coupling schemes (design §4): serial-explicit, parallel-explicit,
-//! serial-implicit and parallel-implicit, with convergence checks and
-//! acceleration.
+//! Coupling schemes: serial-explicit, parallel-explicit, serial-implicit and
+//! parallel-implicit, with convergence checks and acceleration.
 //!
 //! * Serial (Gauss–Seidel): the liquid advances against the solid's state,
 //!   then the solid advances against the liquid's new state.
@@ -16,7 +15,8 @@
 //! of the positions at the step's first iteration, so positions and
 //! velocities weigh alike.
 //!
-//! Convergence (implicit), per side, after at least `min_iterations`:
+//! Convergence (implicit), per side, after at least `min_iterations`
+//! ([`convergence`]):
 //! * positions: `‖Δx‖₂ <= rel_tol ‖x − x_n‖₂ + abs_tol_m √N`: the change
 //!   between iterations relative to the change over the step (the absolute
 //!   positions are nanometres while a step moves them by femtometres, so a
@@ -24,18 +24,22 @@
 //! * tractions: `‖Δt‖₂ <= rel_tol ‖t‖₂`.
 //!
 //! `Δx` is the fixed-point residual `x~ − x` for the iterated side and the
-//! change from the previous iteration for the other. A step that reaches
+//! change from the previous iteration for the other; `Δt` is the change from
+//! the previous iteration on both sides. A step that reaches
 //! `max_iterations` unconverged is accepted with a warning and logged as such.
 
-use crate::acceleration::Accelerator;
-use crate::transport::{Link, LinkError};
+pub mod convergence;
+
+use crate::acceleration;
+use convergence::{RelativePositionChange, SideStates, TractionChange, Verdict};
 use interface::exchange::{Geometry, InterfaceState, Role, Vec3};
-use interface::scene::{Acceleration, CouplingScene, CouplingScheme};
+use interface::scene::{Acceleration, CouplingScheme};
 use serde::Serialize;
+use transport::{Link, LinkError};
 
 /// Scheme settings: the scene's `[coupling]` section (validated there:
 /// 1 <= min_iterations <= max_iterations), after any command-line overrides.
-pub type SchemeConfig = CouplingScene;
+pub type SchemeConfig = interface::scene::Coupling;
 
 /// What happened in one coupling step (logged and recorded).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -67,7 +71,9 @@ pub struct Coupling {
     cfg: SchemeConfig,
     liquid: Box<dyn Link>,
     solid: Box<dyn Link>,
-    accel: Accelerator,
+    accel: Box<dyn acceleration::Acceleration>,
+    position: RelativePositionChange,
+    traction: TractionChange,
     step: u64,
     time: f64,
     /// Coupling iterates sent to the partners: [liquid, solid].
@@ -99,7 +105,14 @@ impl Coupling {
         }
         liquid.set_partner(&sd)?;
         solid.set_partner(&ld)?;
-        let accel = Accelerator::new(cfg.acceleration, cfg.relaxation, cfg.iqn_reuse_steps);
+        let accel = acceleration::from_config(cfg.acceleration, cfg.relaxation, cfg.iqn_reuse_steps);
+        let position = RelativePositionChange {
+            relative_tolerance: cfg.relative_tolerance,
+            absolute_tolerance_m: cfg.absolute_tolerance_m,
+        };
+        let traction = TractionChange {
+            relative_tolerance: cfg.relative_tolerance,
+        };
         let l0 = liquid.state().clone();
         let s0 = solid.state().clone();
         Ok(Self {
@@ -107,6 +120,8 @@ impl Coupling {
             liquid,
             solid,
             accel,
+            position,
+            traction,
             step: 0,
             time: 0.0,
             iterate: [l0.clone(), s0.clone()],
@@ -231,36 +246,20 @@ impl Coupling {
             // Residuals. Iterated sides compare the answer with the iterate,
             // the other side with its previous answer.
             let answers = [self.liquid.state(), self.solid.state()];
-            let mut res_pos: f64 = 0.0;
-            let mut res_trac: f64 = 0.0;
-            let mut ok = true;
-            for side in 0..2 {
-                let iterated = parallel || side == 1;
-                let reference = if iterated { &self.iterate[side] } else { &self.prev[side] };
-                let d = pos_diff(answers[side], reference);
-                let inc = pos_diff(answers[side], &self.start[side]);
-                let n = answers[side].node_count().max(1) as f64;
-                let tol = self.cfg.relative_tolerance * inc + self.cfg.absolute_tolerance_m * n.sqrt();
-                ok &= d <= tol;
-                res_pos = res_pos.max(if inc > 0.0 {
-                    d / inc
-                } else if d > 0.0 {
-                    f64::INFINITY
+            let sides = [0, 1].map(|side| SideStates {
+                answer: answers[side],
+                reference: if parallel || side == 1 {
+                    &self.iterate[side]
                 } else {
-                    0.0
-                });
-                let dt_ = trac_diff(answers[side], &self.prev[side]);
-                let tn = trac_norm(answers[side]);
-                ok &= dt_ <= self.cfg.relative_tolerance * tn;
-                res_trac = res_trac.max(if tn > 0.0 {
-                    dt_ / tn
-                } else if dt_ > 0.0 {
-                    f64::INFINITY
-                } else {
-                    0.0
-                });
-            }
-            let converged = ok && k as usize >= self.cfg.min_iterations;
+                    &self.prev[side]
+                },
+                previous: &self.prev[side],
+                start: &self.start[side],
+            });
+            let pos = Verdict::over(&self.position, &sides);
+            let trac = Verdict::over(&self.traction, &sides);
+            let (res_pos, res_trac) = (pos.residual, trac.residual);
+            let converged = pos.converged && trac.converged && k as usize >= self.cfg.min_iterations;
             if converged || k as usize >= self.cfg.max_iterations {
                 if !converged {
                     self.unconverged += 1;
@@ -286,7 +285,7 @@ impl Coupling {
                     omega: if self.cfg.acceleration == Acceleration::IqnIls && k > 1 {
                         None
                     } else {
-                        Some(self.accel.omega())
+                        self.accel.omega()
                     },
                     substeps_liquid: sl.substeps,
                     substeps_solid: ss.substeps,
@@ -306,7 +305,15 @@ impl Coupling {
                 pack(answers[s], weight, dt, &mut self.xtv);
             }
             self.outv.resize(self.xv.len(), 0.0);
-            self.accel.next(&self.xv, &self.xtv, &mut self.outv);
+            let residual = self.accel.next(&self.xv, &self.xtv, &mut self.outv);
+            tracing::trace!(
+                step,
+                iteration = k,
+                residual,
+                columns = self.accel.columns(),
+                filtered = self.accel.filtered(),
+                "acceleration update"
+            );
             let mut off = 0;
             for &s in sides {
                 self.iterate[s].assign(answers[s]);
@@ -324,40 +331,6 @@ fn positions_of(s: &InterfaceState) -> &[Vec3] {
         Geometry::Plate | Geometry::Sphere => std::slice::from_ref(&s.rigid.point),
         Geometry::None => &[],
     }
-}
-
-fn pos_diff(a: &InterfaceState, b: &InterfaceState) -> f64 {
-    positions_of(a)
-        .iter()
-        .zip(positions_of(b))
-        .map(|(p, q)| (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>())
-        .sum::<f64>()
-        .sqrt()
-}
-
-fn trac_diff(a: &InterfaceState, b: &InterfaceState) -> f64 {
-    let nodes: f64 = a
-        .tractions
-        .iter()
-        .zip(&b.tractions)
-        .map(|(p, q)| (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>())
-        .sum();
-    let force: f64 = if a.geometry == Geometry::Mesh {
-        0.0
-    } else {
-        (0..3).map(|i| (a.force[i] - b.force[i]).powi(2)).sum()
-    };
-    (nodes + force).sqrt()
-}
-
-fn trac_norm(a: &InterfaceState) -> f64 {
-    let nodes: f64 = a.tractions.iter().map(|p| p.iter().map(|x| x * x).sum::<f64>()).sum();
-    let force: f64 = if a.geometry == Geometry::Mesh {
-        0.0
-    } else {
-        a.force.iter().map(|x| x * x).sum()
-    };
-    (nodes + force).sqrt()
 }
 
 fn rms_positions(states: &[&InterfaceState]) -> f64 {
@@ -422,7 +395,7 @@ fn unpack(s: &mut InterfaceState, w: f64, dt: f64, v: &[f64]) -> usize {
 mod tests {
     use super::*;
     use crate::fake::{FakeConfig, FakeSheet};
-    use crate::transport::LocalLink;
+    use transport::LocalLink;
 
     fn coupling(scheme: CouplingScheme, acceleration: Acceleration) -> Coupling {
         let cfg = SchemeConfig {
@@ -480,8 +453,8 @@ mod tests {
         let mut l = FakeSheet::new(FakeConfig::default_for(Role::Liquid));
         use interface::participant::Participant;
         l.advance(1e-15, c.state(Role::Solid)).unwrap();
-        let d = pos_diff(l.state(), c.state(Role::Liquid));
-        let inc = pos_diff(l.state(), &FakeSheet::new(FakeConfig::default_for(Role::Liquid)).state().clone());
+        let d = convergence::position_change(l.state(), c.state(Role::Liquid));
+        let inc = convergence::position_change(l.state(), &FakeSheet::new(FakeConfig::default_for(Role::Liquid)).state().clone());
         assert!(d <= 1e-6 * inc, "{d:e} vs {inc:e}");
     }
 

@@ -6,7 +6,6 @@
 //! shut down, waits a grace period, then kills what is left (SIGKILL also
 //! ends a stopped process) and reaps everything.
 
-use crate::ipc_link::Watch;
 use interface::exchange::Role;
 use std::cell::RefCell;
 use std::ffi::OsString;
@@ -15,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
+use transport::ipc::Watch;
 
 /// Name of a signal number.
 pub fn signal_name(sig: i32) -> &'static str {

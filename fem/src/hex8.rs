@@ -6,6 +6,7 @@
 //!
 //! N_a(xi, eta, zeta) = (1 + xi_a xi)(1 + eta_a eta)(1 + zeta_a zeta) / 8.
 
+use crate::quadrature::GAUSS2;
 use crate::{Mat3, Vec3};
 use nalgebra::SMatrix;
 
@@ -31,6 +32,38 @@ pub const FACES: [[usize; 4]; 6] = [
     [0, 4, 7, 3], // xi = -1
     [1, 2, 6, 5], // xi = +1
 ];
+
+/// Reference gradients `dN_a/dxi_j` at the eight points of the 2x2x2 Gauss
+/// rule, `DN_GAUSS[q][j][a]`, in the point order of
+/// [`crate::quadrature::hex_2x2x2`] (xi fastest, then eta, then zeta); the
+/// weights are all 1.
+pub const DN_GAUSS: [[[f64; 8]; 3]; 8] = gauss_gradients();
+
+const fn gauss_gradients() -> [[[f64; 8]; 3]; 8] {
+    let g = GAUSS2;
+    let mut out = [[[0.0; 8]; 3]; 8];
+    let mut q = 0;
+    while q < 8 {
+        let xi = [
+            if q & 1 == 0 { -g } else { g },
+            if q & 2 == 0 { -g } else { g },
+            if q & 4 == 0 { -g } else { g },
+        ];
+        let mut a = 0;
+        while a < 8 {
+            let r = NODE_XI[a];
+            let fx = 1.0 + r[0] * xi[0];
+            let fy = 1.0 + r[1] * xi[1];
+            let fz = 1.0 + r[2] * xi[2];
+            out[q][0][a] = 0.125 * r[0] * fy * fz;
+            out[q][1][a] = 0.125 * fx * r[1] * fz;
+            out[q][2][a] = 0.125 * fx * fy * r[2];
+            a += 1;
+        }
+        q += 1;
+    }
+    out
+}
 
 /// Shape function values N_a at reference point `xi`.
 pub fn shape(xi: [f64; 3]) -> [f64; 8] {
@@ -107,6 +140,18 @@ mod tests {
         for (i, want) in [2.0, -1.0, 3.0].iter().enumerate() {
             let got: f64 = (0..8).map(|a| g[(i, a)] * u[a]).sum();
             assert!((got - want).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn gauss_table_matches_the_rule() {
+        for (q, qp) in crate::quadrature::hex_2x2x2().iter().enumerate() {
+            let g = shape_gradients(qp.xi);
+            for j in 0..3 {
+                for a in 0..8 {
+                    assert_eq!(DN_GAUSS[q][j][a], g[(j, a)]);
+                }
+            }
         }
     }
 

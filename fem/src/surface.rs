@@ -11,25 +11,99 @@
 //! by the 2x2 Gauss rule. Scalar areas and centroids use the same rule, which
 //! is exact for planar faces.
 
-use crate::{quadrature, Quad, Vec3};
-
-/// Reference corner coordinates of the bilinear quad.
-const QUAD_XI: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
-
-/// Bilinear shape functions of the quad at (xi, eta).
-pub fn quad_shape(xi: [f64; 2]) -> [f64; 4] {
-    QUAD_XI.map(|r| 0.25 * (1.0 + r[0] * xi[0]) * (1.0 + r[1] * xi[1]))
-}
+use crate::quad4::{self, DN_GAUSS, N_GAUSS};
+use crate::{Quad, Vec3};
 
 /// Tangents (dx/dxi, dx/deta) of the bilinear patch at (xi, eta).
 pub fn quad_tangents(p: &[Vec3; 4], xi: [f64; 2]) -> (Vec3, Vec3) {
-    let mut t = (Vec3::zeros(), Vec3::zeros());
-    for a in 0..4 {
-        let r = QUAD_XI[a];
-        t.0 += p[a] * (0.25 * r[0] * (1.0 + r[1] * xi[1]));
-        t.1 += p[a] * (0.25 * r[1] * (1.0 + r[0] * xi[0]));
+    let [a, b] = quad4::tangents(&quad4::shape_gradients(xi), p);
+    (a, b)
+}
+
+/// The four corner nodes of a surface face, whatever index type it uses.
+pub trait FaceNodes {
+    /// Node indices, counter-clockwise seen from outside.
+    fn corners(&self) -> [usize; 4];
+}
+
+impl FaceNodes for [usize; 4] {
+    fn corners(&self) -> [usize; 4] {
+        *self
     }
-    t
+}
+
+impl FaceNodes for [u32; 4] {
+    fn corners(&self) -> [usize; 4] {
+        self.map(|n| n as usize)
+    }
+}
+
+impl FaceNodes for Quad {
+    fn corners(&self) -> [usize; 4] {
+        self.nodes
+    }
+}
+
+/// A surface quadrature point in the current configuration: where a
+/// traction is evaluated and applied.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    /// Position, m.
+    pub x: Vec3,
+    /// Outward unit normal (zero on a degenerate face).
+    pub n: Vec3,
+    /// Area the point stands for (Gauss weight times the area Jacobian), m²:
+    /// ∫ f da ≈ Σ f(x_q) da_q.
+    pub da: f64,
+}
+
+/// The 2x2 Gauss points of every face at node positions `x`, face-major
+/// (point `4 f + q` is point q of face f), into `out` (cleared first).
+pub fn gauss_points_into<F: FaceNodes>(x: &[Vec3], faces: &[F], out: &mut Vec<SurfacePoint>) {
+    out.clear();
+    out.reserve(4 * faces.len());
+    for face in faces {
+        let xf = face.corners().map(|n| x[n]);
+        for q in 0..4 {
+            let [a, b] = quad4::tangents(&DN_GAUSS[q], &xf);
+            let c = a.cross(&b);
+            let j = c.norm();
+            out.push(SurfacePoint {
+                x: quad4::interpolate(&N_GAUSS[q], &xf),
+                n: if j > 0.0 { c / j } else { Vec3::zeros() },
+                da: j,
+            });
+        }
+    }
+}
+
+/// [`gauss_points_into`] into a new vector.
+pub fn gauss_points<F: FaceNodes>(x: &[Vec3], faces: &[F]) -> Vec<SurfacePoint> {
+    let mut out = Vec::new();
+    gauss_points_into(x, faces, &mut out);
+    out
+}
+
+/// Adds the consistent nodal forces F_a = Σ_q N_a(q) t_q da_q of tractions
+/// `t` (Pa, per current area, one per Gauss point as in [`gauss_points`])
+/// over `faces` at positions `x` into `f` (N), in face order. Exact for a
+/// traction that is bilinear over the face.
+pub fn add_traction_forces<F: FaceNodes>(x: &[Vec3], faces: &[F], t: &[Vec3], f: &mut [Vec3]) {
+    for (k, face) in faces.iter().enumerate() {
+        let nodes = face.corners();
+        let xf = nodes.map(|n| x[n]);
+        for q in 0..4 {
+            let tq = t[4 * k + q];
+            if tq == Vec3::zeros() {
+                continue;
+            }
+            let [a, b] = quad4::tangents(&DN_GAUSS[q], &xf);
+            let da = a.cross(&b).norm();
+            for i in 0..4 {
+                f[nodes[i]] += tq * (N_GAUSS[q][i] * da);
+            }
+        }
+    }
 }
 
 /// Area vector ∫ n da of a face (length unit squared): outward, with the
@@ -55,13 +129,11 @@ pub struct FaceGeometry {
 pub fn quad_geometry(p: &[Vec3; 4]) -> FaceGeometry {
     let mut area = 0.0;
     let mut moment = Vec3::zeros();
-    for q in quadrature::quad_2x2() {
-        let (a, b) = quad_tangents(p, q.xi);
-        let da = q.weight * a.cross(&b).norm();
-        let n = quad_shape(q.xi);
-        let x = p[0] * n[0] + p[1] * n[1] + p[2] * n[2] + p[3] * n[3];
+    for q in 0..4 {
+        let [a, b] = quad4::tangents(&DN_GAUSS[q], p);
+        let da = a.cross(&b).norm();
         area += da;
-        moment += x * da;
+        moment += quad4::interpolate(&N_GAUSS[q], p) * da;
     }
     let vector_area = quad_vector_area(p);
     let len = vector_area.norm();
@@ -83,12 +155,11 @@ pub fn quad_geometry(p: &[Vec3; 4]) -> FaceGeometry {
 /// corner order; they sum to [`quad_vector_area`]. Exact (2x2 Gauss).
 pub fn quad_nodal_area_vectors(p: &[Vec3; 4]) -> [Vec3; 4] {
     let mut out = [Vec3::zeros(); 4];
-    for q in quadrature::quad_2x2() {
-        let (a, b) = quad_tangents(p, q.xi);
-        let nda = a.cross(&b) * q.weight;
-        let n = quad_shape(q.xi);
+    for q in 0..4 {
+        let [a, b] = quad4::tangents(&DN_GAUSS[q], p);
+        let nda = a.cross(&b);
         for k in 0..4 {
-            out[k] += nda * n[k];
+            out[k] += nda * N_GAUSS[q][k];
         }
     }
     out
@@ -135,11 +206,9 @@ pub fn enclosed_volume(x: &[Vec3], faces: &[Quad]) -> f64 {
     let mut v = 0.0;
     for q in faces {
         let p = q.nodes.map(|n| x[n]);
-        for g in quadrature::quad_2x2() {
-            let (a, b) = quad_tangents(&p, g.xi);
-            let n = quad_shape(g.xi);
-            let xg = p[0] * n[0] + p[1] * n[1] + p[2] * n[2] + p[3] * n[3];
-            v += g.weight * xg.dot(&a.cross(&b));
+        for q in 0..4 {
+            let [a, b] = quad4::tangents(&DN_GAUSS[q], &p);
+            v += quad4::interpolate(&N_GAUSS[q], &p).dot(&a.cross(&b));
         }
     }
     v / 3.0
@@ -158,9 +227,16 @@ pub struct SurfaceMesh {
 impl SurfaceMesh {
     /// The surface of `faces` (node indices ascending, faces in input order).
     pub fn from_faces(faces: &[Quad]) -> Self {
-        let nodes = crate::generators::face_nodes(faces);
+        Self::from_corner_faces(faces)
+    }
+
+    /// The surface of faces given by their corners, in any index form.
+    pub fn from_corner_faces<F: FaceNodes>(faces: &[F]) -> Self {
+        let mut nodes: Vec<usize> = faces.iter().flat_map(|f| f.corners()).collect();
+        nodes.sort_unstable();
+        nodes.dedup();
         let local = |g: usize| nodes.binary_search(&g).expect("face node is in the node list");
-        let faces = faces.iter().map(|q| q.nodes.map(local)).collect();
+        let faces = faces.iter().map(|f| f.corners().map(local)).collect();
         Self { nodes, faces }
     }
 

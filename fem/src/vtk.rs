@@ -423,6 +423,47 @@ pub fn frame_file_name(stem: &str, index: usize) -> String {
     format!("{stem}_{index:06}.vtu")
 }
 
+/// A series of `.vtu` frames `DIR/<stem>_NNNNNN.vtu` listed in the
+/// collection `DIR/<stem>.pvd`, which is rewritten after every frame (see
+/// [`PvdWriter`]): the one way every run writes its ParaView output.
+#[derive(Clone, Debug)]
+pub struct VtkSeries {
+    pvd: PvdWriter,
+    stem: String,
+}
+
+impl VtkSeries {
+    /// An empty series (the collection is written at once).
+    pub fn create(dir: impl AsRef<Path>, stem: &str) -> Result<Self, VtkError> {
+        Ok(Self {
+            pvd: PvdWriter::create(dir.as_ref().join(format!("{stem}.pvd")))?,
+            stem: stem.to_string(),
+        })
+    }
+
+    /// Writes `frame` as the next file of the series and lists it at `time_s`.
+    pub fn push(&mut self, time_s: f64, frame: &VtuFrame<'_>) -> Result<(), VtkError> {
+        let name = frame_file_name(&self.stem, self.len());
+        write_vtu(self.pvd.dir().join(&name), frame)?;
+        self.pvd.push(time_s, &name)
+    }
+
+    /// Number of frames written.
+    pub fn len(&self) -> usize {
+        self.pvd.entries().len()
+    }
+
+    /// True before the first frame.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The `.pvd` collection.
+    pub fn pvd_path(&self) -> &Path {
+        self.pvd.path()
+    }
+}
+
 /// One entry of a `.pvd` collection.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PvdEntry {

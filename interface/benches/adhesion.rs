@@ -12,18 +12,19 @@
 //! not depend on the machine's load; the default run takes well under a
 //! minute. `ADHESION_BENCH_TARGETS=N` changes the number of target points.
 
+use fem::Vec3;
 use interface::adhesion::{tractions_with, LjParams, Options, Partner, PartnerMesh, Search, Target};
 use std::time::Instant;
 
 const NM: f64 = 1e-9;
 
 /// Flat square partner of `n x n` quads of size `e` centred at the origin in z = 0.
-fn flat_partner(n: usize, e: f64) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
+fn flat_partner(n: usize, e: f64) -> (Vec<Vec3>, Vec<[u32; 4]>) {
     let half = 0.5 * n as f64 * e;
     let mut pos = Vec::with_capacity((n + 1) * (n + 1));
     for j in 0..=n {
         for i in 0..=n {
-            pos.push([-half + i as f64 * e, -half + j as f64 * e, 0.0]);
+            pos.push(Vec3::new(-half + i as f64 * e, -half + j as f64 * e, 0.0));
         }
     }
     let mut faces = Vec::with_capacity(n * n);
@@ -55,8 +56,9 @@ fn targets(count: usize, side: f64) -> Vec<Target> {
             let (tx, ty) = (0.3 * (next() - 0.5), 0.3 * (next() - 0.5));
             let l = (1.0 + tx * tx + ty * ty).sqrt();
             Target {
-                x: [x, y, gap],
-                n: [tx / l, ty / l, -1.0 / l],
+                x: Vec3::new(x, y, gap),
+                n: Vec3::new(tx / l, ty / l, -1.0 / l),
+                da: 0.0,
             }
         })
         .collect()
@@ -65,7 +67,7 @@ fn targets(count: usize, side: f64) -> Vec<Target> {
 /// Best-of-five wall time of one `tractions_with` call (which prepares the
 /// partner mesh and its cell grid, then queries every target), per target,
 /// and of the preparation alone, per call. Single thread.
-fn time_per_target(law: &LjParams, pos: &[[f64; 3]], faces: &[[u32; 4]], tg: &[Target], search: Search) -> (f64, f64, Vec<[f64; 3]>) {
+fn time_per_target(law: &LjParams, pos: &[Vec3], faces: &[[u32; 4]], tg: &[Target], search: Search) -> (f64, f64, Vec<Vec3>) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("rayon pool");
     let opts = Options {
         search,

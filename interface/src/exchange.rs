@@ -1,19 +1,14 @@
-//! Interface data exchanged between the participants of a co-simulation
-//! (design §4, §5).
+//! Interface data exchanged between the participants of a co-simulation.
 //!
-//! Two layers:
+//! [`InterfaceDescription`] is sent once at set-up (which body, its surface
+//! connectivity); [`InterfaceState`] every exchange (node positions,
+//! velocities and the adhesion tractions the participant applied, or a rigid
+//! body's pose). How they travel between processes is the transport's
+//! business (the `transport` crate); these are the types both sides and the
+//! coupling schemes work with.
 //!
-//! * Owned, convenient types used by the [`Participant`](crate::participant::Participant)
-//!   trait and the coupling schemes: [`InterfaceDescription`] (sent once at
-//!   set-up: which body, its surface connectivity) and [`InterfaceState`]
-//!   (sent every exchange: node positions, velocities and the adhesion
-//!   tractions the participant applied, or a rigid body's pose).
-//! * `#[repr(C)]` plain-old-data records ([`StateHeader`], [`NodeRecord`],
-//!   [`FaceRecord`], [`CommandHeader`], [`ObservableRecord`]) that travel as
-//!   iceoryx2 zero-copy payloads (a header plus a slice of records). With the
-//!   `ipc` feature they derive iceoryx2's `ZeroCopySend`.
-//!
-//! Units: SI throughout (m, m/s, Pa, N, s).
+//! Units: SI throughout (m, m/s, Pa, N, s). Vectors are [`Vec3`], the one
+//! vector type of the solvers, the adhesion law and the exchange.
 //!
 //! Unilateral traction approximation (seed eq. (3.30)-(3.32)): a participant
 //! computes the adhesion traction on its own surface from the partner's
@@ -24,12 +19,9 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-#[cfg(feature = "ipc")]
-use iceoryx2::prelude::ZeroCopySend;
-
 /// A point or vector in 3-D space, in SI units of the field it carries
 /// (m for positions, m/s for velocities, Pa for tractions, N for forces).
-pub type Vec3 = [f64; 3];
+pub use fem::Vec3;
 
 /// A quadrilateral surface face: four node indices into the interface's node
 /// list, counter-clockwise seen from outside the body (outward normal by the
@@ -62,7 +54,7 @@ impl Role {
         }
     }
 
-    /// Wire code (see [`StateHeader::role`]).
+    /// Wire code of the role (0 liquid, 1 solid).
     pub fn code(self) -> u32 {
         match self {
             Role::Liquid => 0,
@@ -102,7 +94,7 @@ pub enum Geometry {
 }
 
 impl Geometry {
-    /// Wire code (see [`StateHeader::geometry`]).
+    /// Wire code of the geometry (0 mesh, 1 plate, 2 sphere, 3 none).
     pub fn code(self) -> u32 {
         match self {
             Geometry::Mesh => 0,
@@ -207,7 +199,7 @@ impl InterfaceState {
             velocities: Vec::new(),
             tractions: Vec::new(),
             rigid: RigidPose::default(),
-            force: [0.0; 3],
+            force: Vec3::zeros(),
         }
     }
 
@@ -220,9 +212,9 @@ impl InterfaceState {
             faces,
             positions,
             velocities,
-            tractions: vec![[0.0; 3]; n],
+            tractions: vec![Vec3::zeros(); n],
             rigid: RigidPose::default(),
-            force: [0.0; 3],
+            force: Vec3::zeros(),
         }
     }
 
@@ -245,7 +237,7 @@ impl InterfaceState {
         s.time = time;
         s.rigid = RigidPose {
             point: centre,
-            normal: [0.0; 3],
+            normal: Vec3::zeros(),
             radius,
             velocity,
         };
@@ -265,9 +257,9 @@ impl InterfaceState {
 
     /// Resizes the three node vectors to `n` entries (new entries zero).
     pub fn resize(&mut self, n: usize) {
-        self.positions.resize(n, [0.0; 3]);
-        self.velocities.resize(n, [0.0; 3]);
-        self.tractions.resize(n, [0.0; 3]);
+        self.positions.resize(n, Vec3::zeros());
+        self.velocities.resize(n, Vec3::zeros());
+        self.tractions.resize(n, Vec3::zeros());
     }
 
     /// Number of interface nodes.
@@ -281,7 +273,7 @@ impl InterfaceState {
     }
 
     /// The partner view of this state for the adhesion law (borrowed, no
-    /// copy); `None` for `Geometry::None`.
+    /// copy); `None` for `Geometry::None` (no partner).
     pub fn as_partner(&self) -> Option<crate::adhesion::Partner<'_>> {
         match self.geometry {
             Geometry::Mesh => Some(crate::adhesion::Partner::Mesh {
@@ -394,235 +386,24 @@ pub struct StepReport {
     pub substeps: u32,
 }
 
-// ---------------------------------------------------------------------------
-// Zero-copy wire records (iceoryx2 payloads).
-// ---------------------------------------------------------------------------
-
-/// User header of an interface-state sample; the payload is a slice of
-/// [`NodeRecord`] of length `node_count`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("mmcl::StateHeader"))]
-pub struct StateHeader {
-    /// [`Role::code`] of the participant this state belongs to.
-    pub role: u32,
-    /// [`Geometry::code`].
-    pub geometry: u32,
-    /// Number of [`NodeRecord`]s in the payload.
-    pub node_count: u64,
-    /// Coupling step this state ends (0 = initial state).
-    pub step: u64,
-    /// Coupling iteration within the step (0-based).
-    pub iteration: u32,
-    /// Status: 0 = ok; otherwise the sample carries an error (see [`StateHeader::STATUS_ERROR`]).
-    pub status: u32,
-    /// Number of substeps the participant took (see [`StepReport::substeps`]).
-    pub substeps: u32,
-    /// Padding, zero.
-    pub reserved: u32,
-    /// Simulated time, s.
-    pub time: f64,
-    /// The participant's stable time step at this state, s (0 when unknown).
-    pub stable_dt: f64,
-    /// Rigid pose: point (plate) or centre (sphere), m.
-    pub point: Vec3,
-    /// Rigid pose: plate normal.
-    pub normal: Vec3,
-    /// Rigid pose: sphere radius, m.
-    pub radius: f64,
-    /// Rigid-body velocity, m/s.
-    pub velocity: Vec3,
-    /// Total adhesion force applied, N.
-    pub force: Vec3,
-}
-
-impl StateHeader {
-    /// `status` value of a sample that reports a participant error; the
-    /// message follows on the observables channel as a `error` entry.
-    pub const STATUS_ERROR: u32 = 1;
-}
-
-/// One interface node on the wire: position (m), velocity (m/s), applied
-/// adhesion traction (Pa).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("mmcl::NodeRecord"))]
-pub struct NodeRecord {
-    /// Position, m.
-    pub position: Vec3,
-    /// Velocity, m/s.
-    pub velocity: Vec3,
-    /// Adhesion traction applied at the node, Pa.
-    pub traction: Vec3,
-}
-
-/// One surface quad on the wire (node indices, see [`Face`]).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("mmcl::FaceRecord"))]
-pub struct FaceRecord {
-    /// Node indices.
-    pub nodes: Face,
-}
-
-/// Command codes of [`CommandHeader::kind`].
-pub mod command {
-    /// Reply with the description (faces on the faces channel) and the initial state.
-    pub const DESCRIBE: u32 = 1;
-    /// The payload carries the partner's faces ([`super::FaceRecord`] on the faces channel); no reply.
-    pub const PARTNER_FACES: u32 = 2;
-    /// Advance by `dt` against the partner state in the payload; reply with the new state.
-    pub const ADVANCE: u32 = 3;
-    /// Save a checkpoint; reply with an empty state sample as acknowledgement.
-    pub const SAVE: u32 = 4;
-    /// Restore the checkpoint; reply with the restored state.
-    pub const RESTORE: u32 = 5;
-    /// Reply with the observables.
-    pub const OBSERVE: u32 = 6;
-    /// Set the thread count to `threads`; no reply.
-    pub const THREADS: u32 = 7;
-    /// Exit the serve loop; no reply.
-    pub const SHUTDOWN: u32 = 8;
-}
-
-/// User header of a coupler-to-participant command sample. For
-/// [`command::ADVANCE`] the payload is the partner's state as
-/// [`NodeRecord`]s and `partner` carries the rest of the partner state.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("mmcl::CommandHeader"))]
-pub struct CommandHeader {
-    /// One of the [`command`] codes.
-    pub kind: u32,
-    /// Thread count for [`command::THREADS`].
-    pub threads: u32,
-    /// Coupling step (1-based for `ADVANCE`).
-    pub step: u64,
-    /// Coupling iteration within the step.
-    pub iteration: u32,
-    /// Padding, zero.
-    pub reserved: u32,
-    /// Step size for `ADVANCE`, s.
-    pub dt: f64,
-    /// The partner's state header (for `ADVANCE`).
-    pub partner: StateHeader,
-}
-
-/// One named scalar observable on the wire (see [`Observables`]).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("mmcl::ObservableRecord"))]
-pub struct ObservableRecord {
-    /// UTF-8 name, zero-padded (at most [`ObservableRecord::NAME_LEN`] bytes).
-    pub name: [u8; 48],
-    /// Value, in the unit its name states.
-    pub value: f64,
-}
-
-impl ObservableRecord {
-    /// Maximum name length in bytes.
-    pub const NAME_LEN: usize = 48;
-
-    /// A record; the name is truncated to [`ObservableRecord::NAME_LEN`] bytes (at a char boundary).
-    pub fn new(name: &str, value: f64) -> Self {
-        let mut buf = [0u8; 48];
-        let mut end = name.len().min(Self::NAME_LEN);
-        while !name.is_char_boundary(end) {
-            end -= 1;
-        }
-        buf[..end].copy_from_slice(&name.as_bytes()[..end]);
-        Self { name: buf, value }
-    }
-
-    /// The name as a string (up to the first zero byte).
-    pub fn name(&self) -> &str {
-        let end = self.name.iter().position(|&b| b == 0).unwrap_or(self.name.len());
-        std::str::from_utf8(&self.name[..end]).unwrap_or("?")
-    }
-}
-
-impl Default for ObservableRecord {
-    fn default() -> Self {
-        Self { name: [0; 48], value: 0.0 }
-    }
-}
-
-impl InterfaceState {
-    /// The wire header of this state (node payload not included).
-    pub fn header(&self, role: Role, step: u64, iteration: u32) -> StateHeader {
-        StateHeader {
-            role: role.code(),
-            geometry: self.geometry.code(),
-            node_count: self.positions.len() as u64,
-            step,
-            iteration,
-            status: 0,
-            substeps: 1,
-            reserved: 0,
-            time: self.time,
-            stable_dt: 0.0,
-            point: self.rigid.point,
-            normal: self.rigid.normal,
-            radius: self.rigid.radius,
-            velocity: self.rigid.velocity,
-            force: self.force,
-        }
-    }
-
-    /// Writes node `i` as a wire record.
-    pub fn node_record(&self, i: usize) -> NodeRecord {
-        NodeRecord {
-            position: self.positions[i],
-            velocity: self.velocities[i],
-            traction: self.tractions[i],
-        }
-    }
-
-    /// Fills `self` from a wire header and node records, keeping `faces`
-    /// (topology is exchanged once, not with every state). Reuses allocations.
-    pub fn assign_wire(&mut self, header: &StateHeader, nodes: &[NodeRecord]) -> Result<(), String> {
-        self.geometry = Geometry::from_code(header.geometry).ok_or_else(|| format!("bad geometry code {}", header.geometry))?;
-        if header.node_count as usize != nodes.len() {
-            return Err(format!("header says {} nodes, payload has {}", header.node_count, nodes.len()));
-        }
-        self.time = header.time;
-        self.rigid = RigidPose {
-            point: header.point,
-            normal: header.normal,
-            radius: header.radius,
-            velocity: header.velocity,
-        };
-        self.force = header.force;
-        self.positions.clear();
-        self.velocities.clear();
-        self.tractions.clear();
-        self.positions.extend(nodes.iter().map(|r| r.position));
-        self.velocities.extend(nodes.iter().map(|r| r.velocity));
-        self.tractions.extend(nodes.iter().map(|r| r.traction));
-        Ok(())
-    }
-}
-
-/// Node tractions (Pa) from Gauss-point tractions, 4 points per face in face
-/// order: area-weighted mean of the face-mean tractions around each node.
-/// A node repeated within a degenerate face counts once. Returns the node
-/// tractions and the total force `Σ t da` (N). Both solvers report their
-/// applied adhesion this way (`InterfaceState::tractions`, `force`).
-pub fn nodal_tractions<T: Copy + Into<[f64; 3]>>(faces: &[Face], n_nodes: usize, t: &[T], da: &[f64]) -> (Vec<[f64; 3]>, [f64; 3]) {
-    let mut acc = vec![[0.0; 3]; n_nodes];
+/// Node tractions (Pa) from tractions `t` at the Gauss points `points`, 4
+/// per face in face order: area-weighted mean of the face-mean tractions
+/// around each node. A node repeated within a degenerate face counts once.
+/// Returns the node tractions and the total force `Σ t da` (N). Both solvers
+/// report their applied adhesion this way (`InterfaceState::tractions`, `force`).
+pub fn nodal_tractions(faces: &[Face], n_nodes: usize, t: &[Vec3], points: &[fem::SurfacePoint]) -> (Vec<Vec3>, Vec3) {
+    let mut acc = vec![Vec3::zeros(); n_nodes];
     let mut area = vec![0.0; n_nodes];
-    let mut force = [0.0; 3];
+    let mut force = Vec3::zeros();
     for (f, face) in faces.iter().enumerate() {
-        let mut ft = [0.0; 3];
+        let mut ft = Vec3::zeros();
         let mut fa = 0.0;
         for q in 0..4 {
             let k = 4 * f + q;
-            let tk: [f64; 3] = t[k].into();
-            for c in 0..3 {
-                ft[c] += tk[c] * da[k];
-                force[c] += tk[c] * da[k];
-            }
-            fa += da[k];
+            let da = points[k].da;
+            ft += t[k] * da;
+            force += t[k] * da;
+            fa += da;
         }
         let mut seen = [u32::MAX; 4];
         for (j, &n) in face.iter().enumerate() {
@@ -630,17 +411,13 @@ pub fn nodal_tractions<T: Copy + Into<[f64; 3]>>(faces: &[Face], n_nodes: usize,
                 continue;
             }
             seen[j] = n;
-            for c in 0..3 {
-                acc[n as usize][c] += ft[c];
-            }
+            acc[n as usize] += ft;
             area[n as usize] += fa;
         }
     }
     for (a, w) in acc.iter_mut().zip(&area) {
         if *w > 0.0 {
-            for c in a.iter_mut() {
-                *c /= w;
-            }
+            *a /= *w;
         }
     }
     (acc, force)
@@ -651,39 +428,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn wire_round_trip_is_bitwise() {
-        let faces: Arc<[Face]> = Arc::from(vec![[0, 1, 2, 3]]);
-        let mut s = InterfaceState::mesh(
-            1.5e-12,
-            faces.clone(),
-            vec![
-                [0.0, 0.0, 1e-9],
-                [1e-9, 0.0, 0.0],
-                [1e-9, 1e-9, -0.0],
-                [0.0, 1e-9, f64::MIN_POSITIVE],
-            ],
-            vec![[1.0, 2.0, 3.0]; 4],
-        );
-        s.tractions[2] = [1e6, -2e6, 3.25];
-        s.force = [0.0, 0.0, -1e-9];
-        let h = s.header(Role::Liquid, 7, 2);
-        let nodes: Vec<NodeRecord> = (0..4).map(|i| s.node_record(i)).collect();
-        let mut r = InterfaceState::none();
-        r.faces = faces;
-        r.assign_wire(&h, &nodes).unwrap();
-        assert!(r.bitwise_eq(&s));
-        assert_eq!(Role::from_code(h.role), Some(Role::Liquid));
-    }
-
-    #[test]
-    fn observable_names_truncate_at_char_boundary() {
-        let r = ObservableRecord::new("contact_angle_deg", 42.0);
-        assert_eq!(r.name(), "contact_angle_deg");
-        let long = "é".repeat(40);
-        assert!(ObservableRecord::new(&long, 0.0).name().len() <= 48);
-    }
-
-    #[test]
     fn check_catches_mismatch() {
         let desc = InterfaceDescription {
             role: Role::Solid,
@@ -692,11 +436,30 @@ mod tests {
             node_count: 0,
             faces: Arc::from(Vec::new()),
         };
-        let s = InterfaceState::plate(0.0, [0.0; 3], [0.0, 0.0, 1.0], [0.0; 3]);
+        let s = InterfaceState::plate(0.0, Vec3::zeros(), Vec3::z(), Vec3::zeros());
         assert!(s.check(&desc).is_ok());
         let mut bad = s.clone();
         bad.rigid.point[0] = f64::NAN;
         assert!(bad.check(&desc).is_err());
         assert!(InterfaceState::none().check(&desc).is_err());
+    }
+
+    #[test]
+    fn nodal_tractions_average_faces_and_sum_the_force() {
+        // Two unit faces sharing an edge, uniform traction on the first only.
+        let faces = [[0, 1, 2, 3], [1, 4, 5, 2]];
+        let t: Vec<Vec3> = (0..8)
+            .map(|k| if k < 4 { Vec3::new(0.0, 0.0, -2.0) } else { Vec3::zeros() })
+            .collect();
+        let p = fem::SurfacePoint {
+            x: Vec3::zeros(),
+            n: Vec3::z(),
+            da: 0.25,
+        };
+        let (n, f) = nodal_tractions(&faces, 6, &t, &[p; 8]);
+        assert_eq!(f, Vec3::new(0.0, 0.0, -2.0));
+        assert_eq!(n[0], Vec3::new(0.0, 0.0, -2.0));
+        assert_eq!(n[1], Vec3::new(0.0, 0.0, -1.0));
+        assert_eq!(n[4], Vec3::zeros());
     }
 }

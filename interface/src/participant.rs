@@ -1,10 +1,10 @@
-//! The `Participant` trait: the only way the coupler talks to a solver
-//! (design §4).
+//! The `Participant` trait: the only way the coupler talks to a solver (the
+//! coupling contract; docs/architecture.md describes the whole data path).
 //!
 //! The liquid solver, the elastic solid, the rigid plate, the rigid sphere and
 //! the coupler's fake participant implement it. The same coupling scheme
 //! drives participants in one process (in-memory transport) or in separate
-//! processes (iceoryx2 transport, see `interface::ipc::serve`), with bitwise
+//! processes (iceoryx2 transport, see `transport::ipc::serve`), with bitwise
 //! identical results.
 //!
 //! # Protocol (what the coupler does)

@@ -6,11 +6,30 @@
 //! Tolerances are stated beside each check. "p_max" is the law's largest
 //! attractive plate traction (1.06 GPa for water–copper).
 
+use fem::Vec3;
 use interface::adhesion::direct::{g_by_quadrature, plate_stress_by_quadrature, psi_by_quadrature, sphere_stress_by_quadrature};
 use interface::adhesion::quadrature::{gauss_legendre, integrate};
 use interface::adhesion::*;
 
 const NM: f64 = 1e-9;
+
+/// The kernels take nalgebra vectors; the helpers below build geometry with arrays.
+fn v3(a: [f64; 3]) -> Vec3 {
+    Vec3::from(a)
+}
+
+fn v3s(a: &[[f64; 3]]) -> Vec<Vec3> {
+    a.iter().map(|p| v3(*p)).collect()
+}
+
+/// A target point (the area weight is not used by the law).
+fn tgt(x: [f64; 3], n: [f64; 3]) -> Target {
+    Target {
+        x: v3(x),
+        n: v3(n),
+        da: 0.0,
+    }
+}
 
 fn law() -> LjParams {
     LjParams::WATER_COPPER
@@ -84,10 +103,13 @@ fn cube_sphere(c: [f64; 3], r: f64, n: usize) -> Mesh {
     m
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+// Array helpers for building test geometry; they accept the kernels' vectors too.
+fn sub(a: impl Into<[f64; 3]>, b: impl Into<[f64; 3]>) -> [f64; 3] {
+    let (a, b) = (a.into(), b.into());
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+fn dot(a: impl Into<[f64; 3]>, b: impl Into<[f64; 3]>) -> f64 {
+    let (a, b) = (a.into(), b.into());
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -96,7 +118,8 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
-fn axpy(a: [f64; 3], k: f64, b: [f64; 3]) -> [f64; 3] {
+fn axpy(a: impl Into<[f64; 3]>, k: f64, b: impl Into<[f64; 3]>) -> [f64; 3] {
+    let (a, b) = (a.into(), b.into());
     [a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2]]
 }
 
@@ -125,13 +148,7 @@ fn quad_gauss_points(mesh: &Mesh, m: usize) -> Vec<(Target, f64)> {
                 }
                 let c = cross(a, b);
                 let jac = norm(c);
-                out.push((
-                    Target {
-                        x,
-                        n: [c[0] / jac, c[1] / jac, c[2] / jac],
-                    },
-                    ws[i] * ws[j] * jac,
-                ));
+                out.push((tgt(x, [c[0] / jac, c[1] / jac, c[2] / jac]), ws[i] * ws[j] * jac));
             }
         }
     }
@@ -158,7 +175,7 @@ fn fan_gauss_points(mesh: &Mesh, m: usize) -> Vec<(Target, f64)> {
                 for (j, &xb) in xs.iter().enumerate() {
                     let b = 0.5 * (1.0 + xb);
                     let x = axpy(axpy(c, a, e1), (1.0 - a) * b, e2);
-                    out.push((Target { x, n }, 0.25 * ws[i] * ws[j] * (1.0 - a) * twice_area));
+                    out.push((tgt(x, n), 0.25 * ws[i] * ws[j] * (1.0 - a) * twice_area));
                 }
             }
         }
@@ -171,7 +188,7 @@ fn total_force(law: &LjParams, partner: &Mesh, points: &[(Target, f64)]) -> [f64
     let t = tractions(
         law,
         &Partner::Mesh {
-            positions: &partner.0,
+            positions: &v3s(&partner.0),
             faces: &partner.1,
         },
         &targets,
@@ -188,12 +205,15 @@ fn mesh_traction(law: &LjParams, mesh: &Mesh, targets: &[Target]) -> Vec<[f64; 3
     tractions(
         law,
         &Partner::Mesh {
-            positions: &mesh.0,
+            positions: &v3s(&mesh.0),
             faces: &mesh.1,
         },
         targets,
     )
     .unwrap()
+    .into_iter()
+    .map(Into::into)
+    .collect()
 }
 
 // ------------------------------------------------ the law and its closed forms
@@ -230,16 +250,16 @@ fn plate_closed_form_matches_quadrature() {
     for a in logspace(0.1 * NM, 3.0 * NM, 25) {
         let q = plate_stress_by_quadrature(&inf, a);
         let c = plate_stress_zz(&inf, a);
-        worst = worst.max(((q[2][2] - c) / c).abs());
+        worst = worst.max(((q[(2, 2)] - c) / c).abs());
         for i in 0..3 {
             for j in 0..3 {
                 if (i, j) != (2, 2) {
-                    worst_off = worst_off.max(q[i][j].abs() / c.abs());
+                    worst_off = worst_off.max(q[(i, j)].abs() / c.abs());
                 }
             }
         }
         let ct = plate_stress_zz_truncated(&law, a);
-        let qt = plate_stress_by_quadrature(&law, a)[2][2];
+        let qt = plate_stress_by_quadrature(&law, a)[(2, 2)];
         let scale = ct.abs().max(1e-6 * p_max());
         worst_t = worst_t.max(((qt - ct) / scale).abs());
         assert_eq!(plate_normal_traction(&inf, a), -c);
@@ -265,13 +285,13 @@ fn sphere_closed_form_matches_quadrature() {
         let q = sphere_stress_by_quadrature(&inf, a, r);
         let [xx, zz] = sphere_stress(&inf, a, r);
         for (i, c) in [(0, xx), (1, xx), (2, zz)] {
-            worst = worst.max(((q[i][i] - c) / c).abs());
+            worst = worst.max(((q[(i, i)] - c) / c).abs());
         }
         let big = xx.abs().max(zz.abs());
         for i in 0..3 {
             for j in 0..3 {
                 if i != j {
-                    worst_off = worst_off.max(q[i][j].abs() / big);
+                    worst_off = worst_off.max(q[(i, j)].abs() / big);
                 }
             }
         }
@@ -283,8 +303,8 @@ fn sphere_closed_form_matches_quadrature() {
         let qt = sphere_stress_by_quadrature(&law, a, r);
         let scale = 1e-9 * p_max();
         worst_t = worst_t
-            .max((qt[0][0] - txx).abs() / txx.abs().max(scale))
-            .max((qt[2][2] - tzz).abs() / tzz.abs().max(scale));
+            .max((qt[(0, 0)] - txx).abs() / txx.abs().max(scale))
+            .max((qt[(2, 2)] - tzz).abs() / tzz.abs().max(scale));
         // Without a cutoff the truncated form is the closed form.
         let [ixx, izz] = sphere_stress_truncated(&inf, a, r);
         assert!(((ixx - xx) / xx).abs() < 1e-11 && ((izz - zz) / zz).abs() < 1e-11);
@@ -377,13 +397,10 @@ fn invalid_parameters_are_named() {
     let err = tractions(
         &law(),
         &Partner::Sphere {
-            centre: [0.0; 3],
+            centre: Vec3::zeros(),
             radius: 1e-9,
         },
-        &[Target {
-            x: [0.5e-9, 0.0, 0.0],
-            n: [1.0, 0.0, 0.0],
-        }],
+        &[tgt([0.5e-9, 0.0, 0.0], [1.0, 0.0, 0.0])],
     )
     .unwrap_err();
     assert!(err.to_string().contains("inside the rigid sphere"), "{err}");
@@ -393,13 +410,10 @@ fn mesh_traction_err(mesh: &Mesh) -> String {
     tractions(
         &law(),
         &Partner::Mesh {
-            positions: &mesh.0,
+            positions: &v3s(&mesh.0),
             faces: &mesh.1,
         },
-        &[Target {
-            x: [0.0, 0.0, 1e-9],
-            n: [0.0, 0.0, -1.0],
-        }],
+        &[tgt([0.0, 0.0, 1e-9], [0.0, 0.0, -1.0])],
     )
     .unwrap_err()
     .to_string()
@@ -417,7 +431,15 @@ fn rigid_partners_use_the_closed_forms() {
     let gap = 0.3 * NM;
     let x = axpy(axpy(point, gap, e), 1.0, cross(e, [0.0, 0.0, 1e-9]));
     let m = [0.0, 0.6, -0.8];
-    let t = tractions(&law, &Partner::Plate { point, normal }, &[Target { x, n: m }]).unwrap()[0];
+    let t = tractions(
+        &law,
+        &Partner::Plate {
+            point: v3(point),
+            normal: v3(normal),
+        },
+        &[tgt(x, m)],
+    )
+    .unwrap()[0];
     let expected = plate_stress_zz_truncated(&law, gap) * dot(e, m);
     for k in 0..3 {
         assert!((t[k] - expected * e[k]).abs() < 1e-12 * p_max(), "{t:?}");
@@ -426,7 +448,7 @@ fn rigid_partners_use_the_closed_forms() {
     let dir = [0.6, 0.0, 0.8];
     let x = axpy(c, r + gap, dir);
     let [xx, zz] = sphere_stress_truncated(&law, r + gap, r);
-    let t = tractions(&law, &Partner::Sphere { centre: c, radius: r }, &[Target { x, n: m }]).unwrap()[0];
+    let t = tractions(&law, &Partner::Sphere { centre: v3(c), radius: r }, &[tgt(x, m)]).unwrap()[0];
     let mn = dot(m, dir);
     for k in 0..3 {
         let want = xx * (m[k] - dir[k] * mn) + zz * mn * dir[k];
@@ -459,17 +481,17 @@ fn single_face_matches_2d_quadrature() {
         let got = stresses(
             &law,
             &Partner::Mesh {
-                positions: &mesh.0,
+                positions: &v3s(&mesh.0),
                 faces: &mesh.1,
             },
-            &pts,
+            &v3s(&pts),
         )
         .unwrap();
         for (x, s) in pts.iter().zip(&got) {
             // Reduced coordinates: y on the face, s = y - x.
             let xr = [x[0] / law.sigma_m, x[1] / law.sigma_m, x[2] / law.sigma_m];
             let lr = l / law.sigma_m;
-            let mut want = [[0.0; 3]; 3];
+            let mut want = Tensor::zeros();
             for j in 0..3 {
                 let outer = |u: f64| {
                     let dx = u - xr[0];
@@ -502,17 +524,17 @@ fn single_face_matches_2d_quadrature() {
                     }
                 }
                 // n_l = e_z: only row z.
-                want[2][j] = integrate(outer, 0.0, lr, &splits, 1e-12, 1e-15).value * law.traction_scale();
+                want[(2, j)] = integrate(outer, 0.0, lr, &splits, 1e-12, 1e-15).value * law.traction_scale();
             }
-            let big = want[2].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let big = want.row(2).iter().fold(0.0f64, |m, v| m.max(v.abs()));
             for i in 0..3 {
                 for j in 0..3 {
                     assert!(
-                        (s[i][j] - want[i][j]).abs() <= 1e-9 * big,
+                        (s[(i, j)] - want[(i, j)]).abs() <= 1e-9 * big,
                         "x = {x:?}, cutoff {:e}: got {:?} want {:?}",
                         law.cutoff_m,
-                        s[2],
-                        want[2]
+                        s.row(2),
+                        want.row(2)
                     );
                 }
             }
@@ -532,13 +554,7 @@ fn flat_patch_converges_to_plate() {
     let mut last = f64::INFINITY;
     for half in [2.0 * NM, 4.0 * NM, 8.0 * NM, 16.0 * NM] {
         let mesh = flat_patch(half, 0.8 * NM);
-        let tg: Vec<Target> = gaps
-            .iter()
-            .map(|&g| Target {
-                x: [0.0, 0.0, g],
-                n: [0.0, 0.0, -1.0],
-            })
-            .collect();
+        let tg: Vec<Target> = gaps.iter().map(|&g| tgt([0.0, 0.0, g], [0.0, 0.0, -1.0])).collect();
         let t = mesh_traction(&inf, &mesh, &tg);
         let err = t
             .iter()
@@ -552,10 +568,7 @@ fn flat_patch_converges_to_plate() {
     }
     assert!(last < 1e-5);
     // Refinement changes nothing but rounding.
-    let tg = [Target {
-        x: [0.13 * NM, -0.07 * NM, 0.2 * NM],
-        n: [0.0, 0.0, -1.0],
-    }];
+    let tg = [tgt([0.13 * NM, -0.07 * NM, 0.2 * NM], [0.0, 0.0, -1.0])];
     let coarse = mesh_traction(&inf, &flat_patch(3.2 * NM, 0.8 * NM), &tg)[0][2];
     for e in [0.4 * NM, 0.2 * NM, 0.1 * NM] {
         let fine = mesh_traction(&inf, &flat_patch(3.2 * NM, e), &tg)[0][2];
@@ -565,14 +578,7 @@ fn flat_patch_converges_to_plate() {
     let law = law();
     let mesh = flat_patch(2.4 * NM, 0.8 * NM);
     for g in [0.15 * NM, 0.19 * NM, 0.5 * NM, 1.2 * NM] {
-        let t = mesh_traction(
-            &law,
-            &mesh,
-            &[Target {
-                x: [0.05 * NM, 0.11 * NM, g],
-                n: [0.0, 0.0, -1.0],
-            }],
-        )[0];
+        let t = mesh_traction(&law, &mesh, &[tgt([0.05 * NM, 0.11 * NM, g], [0.0, 0.0, -1.0])])[0];
         assert!((t[2] - plate_normal_traction_truncated(&law, g)).abs() < 1e-9 * p_max());
     }
 }
@@ -596,12 +602,7 @@ fn sweep_over_paper_elements_feels_no_bumps() {
         let mut gauss_err: f64 = 0.0;
         for m in normals {
             for y in [0.0, 0.13 * NM, 0.4 * NM] {
-                let tg: Vec<Target> = (0..=48)
-                    .map(|k| Target {
-                        x: [k as f64 * 2.0 * e / 48.0, y, gap],
-                        n: m,
-                    })
-                    .collect();
+                let tg: Vec<Target> = (0..=48).map(|k| tgt([k as f64 * 2.0 * e / 48.0, y, gap], m)).collect();
                 let t = mesh_traction(&law, &mesh, &tg);
                 // t = sigma_zz (e_z . m) e_z for the plate.
                 let want = plate_stress_zz_truncated(&law, gap) * m[2];
@@ -666,10 +667,7 @@ fn meshed_sphere_converges_to_closed_form() {
             let d = [d[0] / l, d[1] / l, d[2] / l];
             for g in gaps {
                 let m = [-d[0], -d[1], -d[2]];
-                tg.push(Target {
-                    x: axpy([0.0; 3], r + g, d),
-                    n: m,
-                });
+                tg.push(tgt(axpy([0.0; 3], r + g, d), m));
                 // t = sigma . m with m = -d: t . m = sigma_zz.
                 want.push(sphere_stress_truncated(&law, r + g, r)[1]);
             }
@@ -749,10 +747,7 @@ fn targets_around_sphere(r: f64, count: usize) -> Vec<Target> {
             let d = [s * phi.cos(), s * phi.sin(), z];
             // Gaps 0.15 nm to 2 nm: some beyond the cutoff.
             let g = (0.15 + 1.85 * ((k * 7919) % count) as f64 / count as f64) * NM;
-            Target {
-                x: axpy([0.0; 3], r + g, d),
-                n: [-d[0] * 0.9 + 0.1, -d[1] * 0.9, -d[2] * 0.9],
-            }
+            tgt(axpy([0.0; 3], r + g, d), [-d[0] * 0.9 + 0.1, -d[1] * 0.9, -d[2] * 0.9])
         })
         .collect()
 }
@@ -764,9 +759,10 @@ fn deterministic_across_thread_counts() -> Result<(), Box<dyn std::error::Error>
     let law = law();
     let mesh = cube_sphere([0.0; 3], 3.0 * NM, 10);
     let tg = targets_around_sphere(3.0 * NM, 400);
-    let pts: Vec<[f64; 3]> = tg.iter().map(|t| t.x).collect();
+    let pts: Vec<Vec3> = tg.iter().map(|t| t.x).collect();
+    let partner_positions = v3s(&mesh.0);
     let partner = Partner::Mesh {
-        positions: &mesh.0,
+        positions: &partner_positions,
         faces: &mesh.1,
     };
     let run = |threads: usize| -> Result<_, Box<dyn std::error::Error>> {
@@ -776,15 +772,19 @@ fn deterministic_across_thread_counts() -> Result<(), Box<dyn std::error::Error>
     let (t1, s1) = run(1)?;
     let (t2, s2) = run(2)?;
     let (t1, t2, s1, s2) = (t1?, t2?, s1?, s2?);
-    let bits = |v: &[[f64; 3]]| v.iter().flat_map(|x| x.map(f64::to_bits)).collect::<Vec<u64>>();
+    let bits = |v: &[Vec3]| {
+        v.iter()
+            .flat_map(|x| x.iter().map(|c| c.to_bits()).collect::<Vec<_>>())
+            .collect::<Vec<u64>>()
+    };
     assert_eq!(bits(&t1), bits(&t2));
     let sbits = |v: &[Tensor]| {
         v.iter()
-            .flat_map(|x| x.iter().flat_map(|r| r.map(f64::to_bits)).collect::<Vec<_>>())
+            .flat_map(|x| x.iter().map(|c| c.to_bits()).collect::<Vec<_>>())
             .collect::<Vec<u64>>()
     };
     assert_eq!(sbits(&s1), sbits(&s2));
-    assert!(t1.iter().any(|t| norm(*t) > 0.0) && t1.iter().any(|t| norm(*t) == 0.0));
+    assert!(t1.iter().any(|t| t.norm() > 0.0) && t1.iter().any(|t| t.norm() == 0.0));
     Ok(())
 }
 
@@ -795,14 +795,12 @@ fn cell_list_equals_all_pairs() {
     let mesh = cube_sphere([1.0 * NM, -2.0 * NM, 0.5 * NM], 3.0 * NM, 12);
     let mut tg = targets_around_sphere(3.0 * NM, 300);
     for t in tg.iter_mut() {
-        t.x = axpy(t.x, 1.0, [1.0 * NM, -2.0 * NM, 0.5 * NM]);
+        t.x += v3([1.0 * NM, -2.0 * NM, 0.5 * NM]);
     }
-    tg.push(Target {
-        x: [50.0 * NM, 0.0, 0.0],
-        n: [1.0, 0.0, 0.0],
-    });
+    tg.push(tgt([50.0 * NM, 0.0, 0.0], [1.0, 0.0, 0.0]));
+    let partner_positions = v3s(&mesh.0);
     let partner = Partner::Mesh {
-        positions: &mesh.0,
+        positions: &partner_positions,
         faces: &mesh.1,
     };
     let cell = tractions_with(
@@ -828,7 +826,7 @@ fn cell_list_equals_all_pairs() {
     for (a, b) in cell.iter().zip(&all) {
         assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
     }
-    assert_eq!(cell.last().unwrap(), &[0.0; 3]);
+    assert_eq!(cell.last().unwrap(), &Vec3::zeros());
 }
 
 /// A triangle given as a quad with a repeated node is a triangle: a flat
@@ -842,10 +840,7 @@ fn triangles_as_degenerate_quads() {
         .iter()
         .flat_map(|f| [[f[0], f[1], f[2], f[2]], [f[0], f[2], f[3], f[3]]])
         .collect();
-    let tg = [Target {
-        x: [0.1 * NM, 0.3 * NM, 0.17 * NM],
-        n: [0.1, 0.0, -0.995],
-    }];
+    let tg = [tgt([0.1 * NM, 0.3 * NM, 0.17 * NM], [0.1, 0.0, -0.995])];
     let a = mesh_traction(&law, &quads, &tg)[0];
     let b = mesh_traction(&law, &(quads.0.clone(), tris), &tg)[0];
     for k in 0..3 {

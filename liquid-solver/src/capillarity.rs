@@ -9,7 +9,7 @@
 //! A_f = Σ_q |n_q|,      n = x_xi × x_eta,
 //! ```
 //!
-//! (all weights 1), and the surface energy is (design.md §3)
+//! (all weights 1), and the surface energy is
 //!
 //! ```text
 //! E = Σ_f A_f [gamma_GL (1 - w_f) + gamma_w w_f],
@@ -30,62 +30,13 @@
 //! `p ∂V/∂x = gamma ∂A/∂x` exactly.
 
 use crate::Vec3;
-use fem::quadrature::GAUSS2;
-
-/// Reference gradients `[dN_a/dxi, dN_a/deta]` of the four bilinear shape
-/// functions at the 2x2 Gauss points, `DN_QUAD[q][j][a]` (node order
-/// (-1,-1), (1,-1), (1,1), (-1,1), point order of [`fem::quadrature::quad_2x2`]).
-pub const DN_QUAD: [[[f64; 4]; 2]; 4] = quad_gradients();
-
-/// Shape function values `N_a` at the 2x2 Gauss points, `N_QUAD[q][a]`.
-pub const N_QUAD: [[f64; 4]; 4] = quad_values();
-
-const QUAD_NODE_XI: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
-const QUAD_POINTS: [[f64; 2]; 4] = [[-GAUSS2, -GAUSS2], [GAUSS2, -GAUSS2], [GAUSS2, GAUSS2], [-GAUSS2, GAUSS2]];
-
-const fn quad_gradients() -> [[[f64; 4]; 2]; 4] {
-    let mut out = [[[0.0; 4]; 2]; 4];
-    let mut q = 0;
-    while q < 4 {
-        let p = QUAD_POINTS[q];
-        let mut a = 0;
-        while a < 4 {
-            let r = QUAD_NODE_XI[a];
-            out[q][0][a] = 0.25 * r[0] * (1.0 + r[1] * p[1]);
-            out[q][1][a] = 0.25 * (1.0 + r[0] * p[0]) * r[1];
-            a += 1;
-        }
-        q += 1;
-    }
-    out
-}
-
-const fn quad_values() -> [[f64; 4]; 4] {
-    let mut out = [[0.0; 4]; 4];
-    let mut q = 0;
-    while q < 4 {
-        let p = QUAD_POINTS[q];
-        let mut a = 0;
-        while a < 4 {
-            let r = QUAD_NODE_XI[a];
-            out[q][a] = 0.25 * (1.0 + r[0] * p[0]) * (1.0 + r[1] * p[1]);
-            a += 1;
-        }
-        q += 1;
-    }
-    out
-}
+use fem::quad4::{self, DN_GAUSS, N_GAUSS};
 
 /// Tangent vectors `x_xi`, `x_eta` of a bilinear quad at Gauss point `q`, m.
 #[inline]
 pub fn tangents(x: &[Vec3; 4], q: usize) -> (Vec3, Vec3) {
-    let dn = &DN_QUAD[q];
-    let mut t = (Vec3::zeros(), Vec3::zeros());
-    for a in 0..4 {
-        t.0 += x[a] * dn[0][a];
-        t.1 += x[a] * dn[1][a];
-    }
-    t
+    let [a, b] = quad4::tangents(&DN_GAUSS[q], x);
+    (a, b)
 }
 
 /// Discrete area `A = Σ_q |x_xi × x_eta|` of a bilinear quad, m².
@@ -111,7 +62,7 @@ pub fn quad_area_gradient(x: &[Vec3; 4]) -> (f64, [Vec3; 4]) {
             let nh = n / len;
             let g_xi = x_eta.cross(&nh); // ∂|n|/∂(x_xi)
             let g_eta = nh.cross(&x_xi); // ∂|n|/∂(x_eta)
-            let dn = &DN_QUAD[q];
+            let dn = &DN_GAUSS[q];
             for a in 0..4 {
                 grad[a] += g_xi * dn[0][a] + g_eta * dn[1][a];
             }
@@ -144,7 +95,7 @@ pub fn face_flux_volume(x: &[Vec3; 4]) -> f64 {
             let (a, b) = tangents(x, q);
             let mut p = Vec3::zeros();
             for k in 0..4 {
-                p += x[k] * N_QUAD[q][k];
+                p += x[k] * N_GAUSS[q][k];
             }
             p.dot(&a.cross(&b)) / 3.0
         })

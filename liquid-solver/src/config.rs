@@ -1,41 +1,10 @@
-//! The solver's own plain configuration, built from a scene by
-//! [`crate::scene::liquid_config`] (or by hand in tests and by the coupler).
+//! The solver's own plain configuration, built from a scene plan by
+//! [`crate::build`] (or by hand in tests).
 
-use crate::error::LiquidError;
 use crate::Vec3;
+pub use interface::scene::LiquidMaterial;
 
-/// Material of the compressible Newtonian liquid, eq. (2.3).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LiquidMaterial {
-    /// Mass density in the reference (pressure-free) state rho_0, kg/m³.
-    pub density_kg_per_m3: f64,
-    /// Dynamic viscosity mu, Pa s.
-    pub viscosity_pa_s: f64,
-    /// Bulk modulus kappa, Pa.
-    pub bulk_modulus_pa: f64,
-}
-
-impl LiquidMaterial {
-    /// The paper's water (§4): rho = 1000 kg/m³, mu = 0.6 mPa s, kappa = 2.2 GPa.
-    pub const WATER: LiquidMaterial = LiquidMaterial {
-        density_kg_per_m3: 1000.0,
-        viscosity_pa_s: 0.6e-3,
-        bulk_modulus_pa: 2.2e9,
-    };
-
-    /// Dilatational wave speed c = sqrt(kappa / rho_0), m/s (no shear
-    /// stiffness: a liquid carries no elastic shear waves).
-    pub fn wave_speed_m_per_s(&self) -> f64 {
-        (self.bulk_modulus_pa / self.density_kg_per_m3).sqrt()
-    }
-
-    /// Kinematic viscosity nu = mu / rho_0, m²/s.
-    pub fn kinematic_viscosity_m2_per_s(&self) -> f64 {
-        self.viscosity_pa_s / self.density_kg_per_m3
-    }
-}
-
-/// Surface tensions of the discrete surface energy (design.md §3, eq. 3.37).
+/// Surface tensions of the discrete surface energy (eq. 3.37).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CapillarityConfig {
     /// Liquid–gas surface tension gamma_GL, N/m.
@@ -94,67 +63,31 @@ impl LiquidConfig {
         }
     }
 
-    /// Checks that every value is finite and in its physical range.
-    pub fn validate(&self) -> Result<(), LiquidError> {
+    /// Checks the invariants the solver relies on. A scene plan always
+    /// satisfies them (its keys are validated when it is read), so a
+    /// violation is a programming error.
+    ///
+    /// # Panics
+    /// On a non-positive density or bulk modulus, a negative viscosity or
+    /// surface tension, a safety factor outside (0, 1], a non-positive fixed
+    /// step, a non-finite velocity or a runaway factor below 1.
+    pub fn assert_valid(&self) {
         let m = &self.material;
-        positive("material.density_kg_per_m3", m.density_kg_per_m3, "kg/m^3")?;
-        positive("material.bulk_modulus_pa", m.bulk_modulus_pa, "Pa")?;
-        non_negative("material.viscosity_pa_s", m.viscosity_pa_s, "Pa s")?;
-        non_negative("capillarity.gamma_gl_n_per_m", self.capillarity.gamma_gl_n_per_m, "N/m")?;
-        if !self.capillarity.gamma_w_n_per_m.is_finite() {
-            return Err(config_err(
-                "capillarity.gamma_w_n_per_m",
-                self.capillarity.gamma_w_n_per_m,
-                "a finite tension in N/m",
-            ));
-        }
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        assert!(
+            positive(m.density_kg_per_m3) && positive(m.bulk_modulus_pa),
+            "liquid material {m:?}"
+        );
+        assert!(non_negative(m.viscosity_pa_s), "liquid viscosity {}", m.viscosity_pa_s);
+        assert!(non_negative(self.capillarity.gamma_gl_n_per_m), "{:?}", self.capillarity);
+        assert!(self.capillarity.gamma_w_n_per_m.is_finite(), "{:?}", self.capillarity);
         match self.time_step {
-            TimeStepChoice::Auto { safety_factor } => {
-                if !(safety_factor > 0.0 && safety_factor <= 1.0) {
-                    return Err(config_err("time.safety_factor", safety_factor, "0 < safety_factor <= 1"));
-                }
-            }
-            TimeStepChoice::Fixed { dt_s } => positive("time.dt_s", dt_s, "s")?,
+            TimeStepChoice::Auto { safety_factor } => assert!(safety_factor > 0.0 && safety_factor <= 1.0, "safety factor {safety_factor}"),
+            TimeStepChoice::Fixed { dt_s } => assert!(positive(dt_s), "fixed time step {dt_s}"),
         }
-        if !self.initial_velocity_m_per_s.iter().all(|v| v.is_finite()) {
-            return Err(LiquidError::Config {
-                key: "liquid.initial_velocity_m_per_s".into(),
-                value: format!("{:?}", self.initial_velocity_m_per_s.as_slice()),
-                range: "finite components in m/s".into(),
-            });
-        }
-        if !(self.runaway_energy_factor >= 1.0 && self.runaway_energy_factor.is_finite()) {
-            return Err(config_err(
-                "runaway_energy_factor",
-                self.runaway_energy_factor,
-                "a finite factor >= 1",
-            ));
-        }
-        Ok(())
-    }
-}
-
-fn config_err(key: &str, v: f64, range: &str) -> LiquidError {
-    LiquidError::Config {
-        key: key.into(),
-        value: format!("{v:e}"),
-        range: range.into(),
-    }
-}
-
-fn positive(key: &str, v: f64, unit: &str) -> Result<(), LiquidError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(config_err(key, v, &format!("a finite value > 0 {unit}")))
-    }
-}
-
-fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), LiquidError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(config_err(key, v, &format!("a finite value >= 0 {unit}")))
+        assert!(self.initial_velocity_m_per_s.iter().all(|v| v.is_finite()));
+        assert!(self.runaway_energy_factor >= 1.0 && self.runaway_energy_factor.is_finite());
     }
 }
 
@@ -163,15 +96,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn water_is_valid_and_bad_values_are_named() {
-        LiquidConfig::water().validate().unwrap();
-        let mut c = LiquidConfig::water();
-        c.material.bulk_modulus_pa = -1.0;
-        let msg = c.validate().unwrap_err().to_string();
-        assert!(msg.contains("material.bulk_modulus_pa") && msg.contains("-1e0"), "{msg}");
+    fn water_is_valid() {
+        LiquidConfig::water().assert_valid();
+    }
+
+    #[test]
+    #[should_panic(expected = "safety factor")]
+    fn bad_values_are_caught() {
         let mut c = LiquidConfig::water();
         c.time_step = TimeStepChoice::Auto { safety_factor: 1.5 };
-        assert!(c.validate().unwrap_err().to_string().contains("time.safety_factor"));
+        c.assert_valid();
     }
 
     #[test]

@@ -1,9 +1,9 @@
 //! Figures of a liquid state: volume, area, energies, pressures, shape.
 
-use crate::element::DN_GAUSS;
 use crate::solver::LiquidSolver;
 use crate::{LiquidError, Vec3};
 use fem::hex8;
+use fem::hex8::DN_GAUSS;
 use fem::Mat3;
 
 /// One snapshot of the liquid's figures (SI units in the names).
@@ -59,32 +59,35 @@ impl Diagnostics {
 
 /// Evaluates the current state and collects its figures.
 pub fn diagnostics(solver: &mut LiquidSolver) -> Result<Diagnostics, LiquidError> {
-    solver.evaluate()?;
-    let v = solver.velocities_at_time();
-    let kinetic: f64 = solver.masses().iter().zip(&v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum();
-    let (volume, centroid, moment) = volume_moments(solver.positions(), &solver.mesh().elements);
-    let p = solver.element_pressures();
-    let vols = solver.element_volumes();
+    let (time_s, step) = (solver.time_s(), solver.step_count());
+    let (linear_momentum, angular_momentum) = (solver.linear_momentum(), solver.angular_momentum());
+    let e = solver.evaluate()?;
+    let v = e.velocities_at_time();
+    let kinetic: f64 = e.masses().iter().zip(&v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum();
+    let (x, elements) = (e.positions(), &e.mesh().elements);
+    let (volume, centroid, moment) = volume_moments(x, elements);
+    let p = e.element_pressures();
+    let vols = e.element_volumes();
     let mean_p = p.iter().zip(&vols).map(|(p, v)| p * v).sum::<f64>() / vols.iter().sum::<f64>();
     let (min_p, max_p) = p
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
     Ok(Diagnostics {
-        time_s: solver.time_s(),
-        step: solver.step_count(),
-        volume_m3: solver.volume_m3(),
-        surface_area_m2: solver.surface_area_m2(),
+        time_s,
+        step,
+        volume_m3: e.volume_m3(),
+        surface_area_m2: e.surface_area_m2(),
         kinetic_energy_j: kinetic,
-        stored_energy_j: solver.stored_energy_j(),
-        surface_energy_j: solver.surface_energy_j(),
+        stored_energy_j: e.stored_energy_j(),
+        surface_energy_j: e.surface_energy_j(),
         centroid_m: centroid,
         semi_axes_m: semi_axes(&moment, volume),
-        center_pressure_pa: pressure_at(solver, centroid, &p, &vols),
+        center_pressure_pa: pressure_at(x, elements, centroid, &p, &vols),
         mean_pressure_pa: mean_p,
         min_pressure_pa: min_p,
         max_pressure_pa: max_p,
-        linear_momentum: solver.linear_momentum(),
-        angular_momentum: solver.angular_momentum(),
+        linear_momentum,
+        angular_momentum,
     })
 }
 
@@ -152,12 +155,11 @@ pub fn locate_in_element(x: &[Vec3; 8], p: Vec3) -> Option<[f64; 3]> {
 /// Volume-weighted mean pressure of the elements containing `point`
 /// (tolerance 1e-9 in reference coordinates); the nearest element centroid's
 /// pressure when none contains it, Pa.
-pub fn pressure_at(solver: &LiquidSolver, point: Vec3, pressures: &[f64], volumes: &[f64]) -> f64 {
-    let x = solver.positions();
+pub fn pressure_at(x: &[Vec3], elements: &[[usize; 8]], point: Vec3, pressures: &[f64], volumes: &[f64]) -> f64 {
     let mut sum = 0.0;
     let mut wsum = 0.0;
     let mut nearest = (f64::INFINITY, 0usize);
-    for (e, conn) in solver.mesh().elements.iter().enumerate() {
+    for (e, conn) in elements.iter().enumerate() {
         let xe = conn.map(|n| x[n]);
         let centre = xe.iter().sum::<Vec3>() / 8.0;
         let d = (centre - point).norm();

@@ -31,40 +31,8 @@
 //! `L` skew, so `L + L^T = 0`.
 
 use crate::Vec3;
-use fem::hex8;
+use fem::hex8::DN_GAUSS;
 use fem::quadrature::GAUSS2;
-
-/// Reference gradients `dN_a/dxi_j` at the eight points of the 2x2x2 Gauss
-/// rule, `DN_GAUSS[q][j][a]`; the weights are all 1. The point order is that
-/// of [`fem::quadrature::hex_2x2x2`].
-pub const DN_GAUSS: [[[f64; 8]; 3]; 8] = gauss_gradients();
-
-const fn gauss_gradients() -> [[[f64; 8]; 3]; 8] {
-    let g = GAUSS2;
-    let mut out = [[[0.0; 8]; 3]; 8];
-    let mut q = 0;
-    while q < 8 {
-        // x fastest, then y, then z, as in fem::quadrature::hex_2x2x2.
-        let xi = [
-            if q & 1 == 0 { -g } else { g },
-            if q & 2 == 0 { -g } else { g },
-            if q & 4 == 0 { -g } else { g },
-        ];
-        let mut a = 0;
-        while a < 8 {
-            let r = hex8::NODE_XI[a];
-            let fx = 1.0 + r[0] * xi[0];
-            let fy = 1.0 + r[1] * xi[1];
-            let fz = 1.0 + r[2] * xi[2];
-            out[q][0][a] = 0.125 * r[0] * fy * fz;
-            out[q][1][a] = 0.125 * fx * r[1] * fz;
-            out[q][2][a] = 0.125 * fx * fy * r[2];
-            a += 1;
-        }
-        q += 1;
-    }
-    out
-}
 
 /// The material constants the kernel needs (eq. 2.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -406,6 +374,7 @@ pub fn element_response(x: &[Vec3; 8], v: &[Vec3; 8], ref_volume_m3: f64, m: &Ke
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fem::hex8;
     use nalgebra::{Rotation3, Vector3};
 
     fn cube(h: f64) -> [Vec3; 8] {
@@ -434,18 +403,6 @@ mod tests {
         bulk_modulus_pa: 2.2e9,
         viscosity_pa_s: 0.6e-3,
     };
-
-    #[test]
-    fn gauss_gradients_match_fem() {
-        for (q, qp) in fem::quadrature::hex_2x2x2().iter().enumerate() {
-            let g = hex8::shape_gradients(qp.xi);
-            for j in 0..3 {
-                for a in 0..8 {
-                    assert_eq!(DN_GAUSS[q][j][a], g[(j, a)]);
-                }
-            }
-        }
-    }
 
     #[test]
     fn volume_gradient_is_exact() {

@@ -10,12 +10,15 @@
 //!   stable time step, step guards, external tractions and checkpoints.
 //! * [`diagnostics`]: volume, area, pressures, semi-axes, momenta.
 //! * [`analysis`]: damped-oscillation fit (period and decay rate).
-//! * [`scene`]: the adapter from an `interface` scene to [`LiquidConfig`] and a mesh.
+//! * [`build`]: the one builder of the liquid of a scene plan (mesh and
+//!   [`LiquidConfig`]), used by every entry point.
+//! * [`participant`]: the liquid as a coupling participant.
 //! * [`output`] and [`run`]: the standalone run (`liquid-solver run SCENE --out DIR`).
 //!
 //! Units are SI throughout (m, s, kg, Pa, N/m, J).
 
 pub mod analysis;
+pub mod build;
 pub mod capillarity;
 pub mod config;
 pub mod diagnostics;
@@ -24,12 +27,12 @@ pub mod error;
 pub mod output;
 pub mod participant;
 pub mod run;
-pub mod scene;
 pub mod solver;
 
 pub use config::{CapillarityConfig, LiquidConfig, LiquidMaterial, TimeStepChoice};
-pub use error::{Instability, InstabilityKind, LiquidError};
-pub use solver::{LiquidSolver, LiquidState, PhaseTimes, StableTimeStep, StepLimit, SurfacePoint};
+pub use error::LiquidError;
+pub use interface::guard::{Cause, Instability};
+pub use solver::{Evaluation, LiquidModel, LiquidSolver, LiquidState, PhaseTimes, StableTimeStep, StepLimit};
 
 /// A point or vector in 3-D, m (or m/s, N as the name says).
 pub type Vec3 = fem::Vec3;

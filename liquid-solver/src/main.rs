@@ -4,13 +4,14 @@
 //! liquid-solver run SCENE --out DIR [--end-time-s T] [--no-vtk] [--threads N] [--quiet]
 //! ```
 //!
-//! Exit codes: 0 success, 2 usage, 3 a step guard stopped the run (non-finite
-//! value, inverted element, runaway kinetic energy), 1 any other error.
+//! Exit codes: 0 success, 2 usage or bad scene, 3 a step guard stopped the
+//! run (non-finite value, inverted element, runaway kinetic energy), 1 any
+//! other error.
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use interface::scene::{Overrides, Plan, SceneError};
 use liquid_solver::run::{run, RunOptions};
-use liquid_solver::scene::build_run;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -69,7 +70,20 @@ fn main() -> ExitCode {
             let unstable = err
                 .chain()
                 .any(|c| c.downcast_ref::<liquid_solver::LiquidError>().is_some_and(|e| e.is_instability()));
-            ExitCode::from(if unstable { 3 } else { 1 })
+            let bad_input = err.chain().any(|c| {
+                c.downcast_ref::<SceneError>().is_some()
+                    || matches!(
+                        c.downcast_ref::<liquid_solver::LiquidError>(),
+                        Some(liquid_solver::LiquidError::Scene(_))
+                    )
+            });
+            ExitCode::from(if unstable {
+                3
+            } else if bad_input {
+                2
+            } else {
+                1
+            })
         }
     }
 }
@@ -77,11 +91,10 @@ fn main() -> ExitCode {
 fn real_main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        // Coupling (issue 5): serve the liquid participant.
         Command::Serve { run_id, scene } => {
-            let parsed = interface::scene::Scene::from_file(&scene).with_context(|| format!("scene {}", scene.display()))?;
-            let mut p = liquid_solver::participant::LiquidParticipant::from_scene(&parsed)?;
-            interface::ipc::serve(&mut p, &run_id, &Default::default())?;
+            let plan = Plan::from_file(&scene)?;
+            let mut p = liquid_solver::participant::LiquidParticipant::from_plan(&plan)?;
+            transport::ipc::serve(&mut p, &run_id, &Default::default())?;
             Ok(())
         }
         Command::Run {
@@ -92,22 +105,26 @@ fn real_main() -> anyhow::Result<()> {
             threads,
             quiet,
         } => {
-            let parsed = interface::scene::Scene::from_file(&scene).with_context(|| format!("scene {}", scene.display()))?;
-            let threads = threads.unwrap_or(parsed.coupling.threads);
-            if threads > 0 {
+            let overrides = Overrides {
+                end_time_s,
+                threads,
+                ..Default::default()
+            };
+            let mut plan = Plan::from_file_with(&scene, &overrides)?;
+            if no_vtk {
+                plan.output.vtk = false;
+            }
+            if plan.coupling.threads > 0 {
                 rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
+                    .num_threads(plan.coupling.threads)
                     .build_global()
                     .context("cannot set up the thread pool")?;
             }
-            let plan = build_run(&parsed)?;
             let opts = RunOptions {
                 out_dir: out.clone(),
                 progress: !quiet,
-                end_time_s,
-                vtk: no_vtk.then_some(false),
             };
-            let report = run(plan, &opts)?;
+            let report = run(&plan, &opts)?;
             println!("{}", serde_json::to_string_pretty(&report.summary)?);
             eprintln!("output in {}", out.display());
             Ok(())

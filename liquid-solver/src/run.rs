@@ -1,6 +1,8 @@
 //! The standalone run: `liquid-solver run SCENE --out DIR`.
 //!
-//! Steps a [`LiquidRun`] to its end time and writes into `DIR`:
+//! Builds the liquid of a scene without a substrate ([`LiquidBuild`]), steps
+//! it to its end time and writes into `DIR` (owned by the run, see
+//! [`run_output::OutputDir`]):
 //! * `liquid.pvd` with `liquid_NNNNN.vtu` frames at the scene's output interval
 //!   (velocity, surface force, pressure, J);
 //! * `liquid.csv`, the time series of [`crate::output::CSV_COLUMNS`] at the same interval;
@@ -15,11 +17,14 @@
 //! summary with `"status": "unstable"` before the error is returned.
 
 use crate::analysis::{fit_damped_oscillation, free_drop_normal_mode, DampedFit};
+use crate::build::{compressible_laplace_radius, LiquidBuild};
 use crate::diagnostics::{axial_deformation, diagnostics, volume_moments, Diagnostics};
 use crate::error::LiquidError;
-use crate::output::{write_summary, CsvSeries, VtkSeries};
-use crate::scene::{compressible_laplace_radius, LiquidRun};
+use crate::output::{csv_row, write_frame, CSV_COLUMNS};
 use crate::solver::{LiquidSolver, StepLimit};
+use fem::vtk::VtkSeries;
+use interface::scene::{Bodies, Plan, SceneError};
+use run_output::{progress_bar, write_json, CsvSeries, FrameClock, OutputDir};
 use serde_json::{json, Map, Value};
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -28,14 +33,10 @@ use std::time::Instant;
 /// Options of a standalone run besides the scene.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
-    /// Output directory (created if missing).
+    /// Output directory (created if missing, owned by the run while it lasts).
     pub out_dir: PathBuf,
     /// Show a progress bar on a terminal.
     pub progress: bool,
-    /// Override of the scene's end time, s.
-    pub end_time_s: Option<f64>,
-    /// Override of the scene's VTK switch.
-    pub vtk: Option<bool>,
 }
 
 /// The result of a finished run.
@@ -52,39 +53,47 @@ pub struct RunReport {
 /// Target number of samples of the deformation signal over a run.
 const SIGNAL_SAMPLES: u64 = 4000;
 
-/// Runs `run` to its end time, writing output as described in the module docs.
-pub fn run(run: LiquidRun, opts: &RunOptions) -> Result<RunReport, LiquidError> {
-    let dir = &opts.out_dir;
-    std::fs::create_dir_all(dir).map_err(|source| LiquidError::Io { path: dir.clone(), source })?;
-    let end_time = opts.end_time_s.unwrap_or(run.end_time_s);
-    let vtk_on = opts.vtk.unwrap_or(run.vtk);
-    let axis = run.perturbation_axis;
+/// Runs a scene without a substrate to its end time, writing output as
+/// described in the module docs. A scene with a substrate runs under the
+/// coupler and is refused here, naming `substrate.kind`.
+pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunReport, LiquidError> {
+    if !matches!(plan.bodies, Bodies::FreeLiquid { .. }) {
+        return Err(SceneError::OutOfRange {
+            key: "substrate.kind".into(),
+            value: format!("\"{}\"", plan.substrate_kind()),
+            range: "\"none\" for a standalone liquid run (run scenes with a substrate through the coupler)".into(),
+        }
+        .into());
+    }
+    let build = LiquidBuild::from_plan(plan)?;
+    let mut out = OutputDir::claim(&opts.out_dir)?;
+    let end_time = plan.time.end_time_s;
+    let vtk_on = plan.output.vtk;
+    let axis = build.perturbation_axis;
     let wall = Instant::now();
-    let mut solver = LiquidSolver::new(run.mesh.clone(), run.config.clone())?;
+    let mut solver = build.solver()?;
     let dt = solver.dt();
     let n_steps = ((end_time / dt) - 0.5).ceil().max(0.0) as u64;
     let stable = solver.initial_stable_time_step();
-    tracing::info!(scene = %run.name, nodes = solver.positions().len(), elements = solver.mesh().elements.len(), dt_s = dt, stable_dt_s = stable.dt_s, steps = n_steps, "liquid run");
+    tracing::info!(scene = %plan.name, nodes = solver.positions().len(), elements = solver.mesh().elements.len(), dt_s = dt, stable_dt_s = stable.dt_s, steps = n_steps, "liquid run");
 
-    let mut csv = CsvSeries::create(&dir.join("liquid.csv"))?;
-    let mut vtk = VtkSeries::create(dir, "liquid")?;
+    let mut csv = CsvSeries::create(&out.file("liquid.csv")?, &CSV_COLUMNS)?;
+    let mut vtk = VtkSeries::create(out.path(), "liquid")?;
+    out.file("liquid.pvd")?;
     let first = diagnostics(&mut solver)?;
     let deformation = |s: &LiquidSolver| {
         let (v, _, m) = volume_moments(s.positions(), &s.mesh().elements);
         axial_deformation(&m, v, &axis)
     };
-    csv.row(&first, deformation(&solver))?;
+    csv.row(&csv_row(&first, deformation(&solver)))?;
     if vtk_on {
-        vtk.frame(&solver)?;
+        list_frame(&mut out, &vtk)?;
+        write_frame(&mut vtk, &mut solver)?;
     }
     let sample_every = (n_steps / SIGNAL_SAMPLES).max(1);
     let mut signal_t = vec![0.0];
     let mut signal_s = vec![deformation(&solver)];
-    let mut next_output = if run.output_every_s > 0.0 {
-        run.output_every_s
-    } else {
-        f64::INFINITY
-    };
+    let mut clock = FrameClock::new(plan.output.frames.interval_s());
 
     let bar = progress_bar(opts.progress, n_steps);
     let step_wall = Instant::now();
@@ -99,7 +108,7 @@ pub fn run(run: LiquidRun, opts: &RunOptions) -> Result<RunReport, LiquidError> 
             signal_t.push(t);
             signal_s.push(deformation(&solver));
         }
-        if t + 0.5 * dt >= next_output && i + 1 < n_steps {
+        if i + 1 < n_steps && clock.due(t + 0.5 * dt) {
             let d = match diagnostics(&mut solver) {
                 Ok(d) => d,
                 Err(e) => {
@@ -107,12 +116,10 @@ pub fn run(run: LiquidRun, opts: &RunOptions) -> Result<RunReport, LiquidError> 
                     break;
                 }
             };
-            csv.row(&d, deformation(&solver))?;
+            csv.row(&csv_row(&d, deformation(&solver)))?;
             if vtk_on {
-                vtk.frame(&solver)?;
-            }
-            while next_output <= t + 0.5 * dt {
-                next_output += run.output_every_s;
+                list_frame(&mut out, &vtk)?;
+                write_frame(&mut vtk, &mut solver)?;
             }
         }
         if i % 64 == 0 {
@@ -122,11 +129,12 @@ pub fn run(run: LiquidRun, opts: &RunOptions) -> Result<RunReport, LiquidError> 
     }
     let stepping_s = step_wall.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    write_signal(&dir.join("liquid_signal.csv"), &signal_t, &signal_s)?;
+    write_signal(&out.file("liquid_signal.csv")?, &signal_t, &signal_s)?;
+    let summary_path = out.file("summary.json")?;
 
     let mut summary = Map::new();
-    summary.insert("scene".into(), json!(run.name));
-    summary.insert("description".into(), json!(run.description));
+    summary.insert("scene".into(), json!(plan.name));
+    summary.insert("description".into(), json!(plan.description));
     summary.insert("steps".into(), json!(solver.step_count()));
     summary.insert("dt_s".into(), json!(dt));
     summary.insert("stable_dt_s".into(), json!(stable.dt_s));
@@ -147,45 +155,52 @@ pub fn run(run: LiquidRun, opts: &RunOptions) -> Result<RunReport, LiquidError> 
     summary.insert("threads".into(), json!(rayon::current_num_threads()));
     let element_steps = (solver.mesh().elements.len() as f64) * solver.step_count().max(1) as f64;
     summary.insert("time_per_element_step_s".into(), json!(stepping_s / element_steps));
-    summary.insert("frames".into(), json!(vtk.len()));
 
     if let Some(err) = failure {
         // Leave the failing state behind for inspection, if it is finite.
         if vtk_on && solver.positions().iter().all(|p| p.iter().all(|c| c.is_finite())) {
-            solver.evaluate_unchecked();
-            vtk.frame(&solver)?;
-            summary.insert("frames".into(), json!(vtk.len()));
+            list_frame(&mut out, &vtk)?;
+            write_frame(&mut vtk, &mut solver)?;
         }
+        summary.insert("frames".into(), json!(vtk.len()));
         summary.insert("status".into(), json!("unstable"));
         summary.insert("error".into(), json!(err.to_string()));
         summary.insert("wall_time_s".into(), json!(wall.elapsed().as_secs_f64()));
-        write_summary(&dir.join("summary.json"), &Value::Object(summary))?;
+        write_json(&summary_path, &Value::Object(summary))?;
         return Err(err);
     }
 
     let last = diagnostics(&mut solver)?;
-    csv.row(&last, deformation(&solver))?;
+    csv.row(&csv_row(&last, deformation(&solver)))?;
     if vtk_on {
-        vtk.frame(&solver)?;
+        list_frame(&mut out, &vtk)?;
+        write_frame(&mut vtk, &mut solver)?;
     }
+    summary.insert("frames".into(), json!(vtk.len()));
     summary.insert("status".into(), json!("ok"));
-    let figures = young_laplace_figures(&run, &solver, &first, &last);
+    let figures = young_laplace_figures(&build, &solver, &first, &last);
     summary.extend(figures);
-    let fit = if run.l2_perturbation != 0.0 {
+    let fit = if build.l2_perturbation != 0.0 {
         let fit = fit_damped_oscillation(&signal_t, &signal_s);
-        summary.extend(oscillation_figures(&run, &solver, &last, fit.as_ref()));
+        summary.extend(oscillation_figures(&build, &solver, &last, fit.as_ref()));
         fit
     } else {
         None
     };
     summary.insert("wall_time_s".into(), json!(wall.elapsed().as_secs_f64()));
     let summary = Value::Object(summary);
-    write_summary(&dir.join("summary.json"), &summary)?;
+    write_json(&summary_path, &summary)?;
     Ok(RunReport {
         summary,
         final_diagnostics: last,
         fit,
     })
+}
+
+/// Lists the next frame file of `series` in the directory's manifest.
+fn list_frame(out: &mut OutputDir, series: &VtkSeries) -> Result<(), LiquidError> {
+    out.file(&fem::vtk::frame_file_name("liquid", series.len()))?;
+    Ok(())
 }
 
 /// The finely sampled deformation signal (about [`SIGNAL_SAMPLES`] rows),
@@ -209,21 +224,8 @@ fn finite_or_null(x: f64) -> Value {
     }
 }
 
-fn progress_bar(on: bool, n: u64) -> indicatif::ProgressBar {
-    if !on {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(n);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] step {pos}/{len} {msg} ETA {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar
-}
-
 /// The Young–Laplace figures of the final state (seed §4(a), eq. 4.1).
-fn young_laplace_figures(run: &LiquidRun, solver: &LiquidSolver, first: &Diagnostics, last: &Diagnostics) -> Map<String, Value> {
+fn young_laplace_figures(run: &LiquidBuild, solver: &LiquidSolver, first: &Diagnostics, last: &Diagnostics) -> Map<String, Value> {
     let gamma = run.config.capillarity.gamma_gl_n_per_m;
     let kappa = run.config.material.bulk_modulus_pa;
     let r = last.equivalent_radius_m();
@@ -264,7 +266,7 @@ fn young_laplace_figures(run: &LiquidRun, solver: &LiquidSolver, first: &Diagnos
 /// with the final equal-volume radius R and the final mean density rho = M / V,
 /// and against the exact linear normal mode of the viscous drop
 /// ([`free_drop_normal_mode`]), which Lamb's rate approximates for Oh -> 0.
-fn oscillation_figures(run: &LiquidRun, solver: &LiquidSolver, last: &Diagnostics, fit: Option<&DampedFit>) -> Map<String, Value> {
+fn oscillation_figures(run: &LiquidBuild, solver: &LiquidSolver, last: &Diagnostics, fit: Option<&DampedFit>) -> Map<String, Value> {
     let gamma = run.config.capillarity.gamma_gl_n_per_m;
     let mu = run.config.material.viscosity_pa_s;
     let r = last.equivalent_radius_m();

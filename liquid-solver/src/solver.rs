@@ -28,19 +28,26 @@
 //! serial scatter in element order performs, so results are bitwise identical
 //! for any number of threads. Scalar diagnostics are summed serially.
 //!
-//! ## External loads
-//! A coupler adds tractions each step through [`LiquidSolver::set_external_forces`]
-//! (nodal forces, N) or [`LiquidSolver::add_surface_tractions`] (tractions at
-//! the surface quadrature points of [`LiquidSolver::surface_points`], Pa);
-//! they stay applied until changed. [`LiquidSolver::checkpoint`] and
-//! [`LiquidSolver::restore`] save and repeat a step.
+//! ## Model, state, loads and scratch
+//! [`LiquidModel`] is what never changes (mesh, masses, adjacency, material);
+//! [`LiquidState`] is everything a step changes, so a checkpoint is a copy of
+//! it ([`LiquidSolver::checkpoint`], [`LiquidSolver::restore`]); the loads in
+//! force (external nodal forces, face wetting weights) are inputs a coupler
+//! sets before each step through [`LiquidSolver::set_external_forces`] or
+//! [`LiquidSolver::add_surface_tractions`] (tractions at the points of
+//! [`LiquidSolver::surface_points`], Pa); the scratch buffers only hold the
+//! latest force evaluation. Quantities that need forces (energies, pressures,
+//! the velocity at the current time) are read from an [`Evaluation`], which
+//! [`LiquidSolver::evaluate`] computes from the current state: there is no
+//! cached result that could be stale.
 
-use crate::capillarity::{self, N_QUAD};
+use crate::capillarity;
 use crate::config::{LiquidConfig, TimeStepChoice};
 use crate::element::{self, ElementResponse, KernelMaterial};
-use crate::error::{Instability, InstabilityKind, LiquidError};
+use crate::error::LiquidError;
 use crate::Vec3;
-use fem::{HexMesh, Quad};
+use fem::{HexMesh, Quad, SurfacePoint};
+use interface::guard::{Cause, Instability};
 use rayon::prelude::*;
 
 /// Elements per rayon task; small enough to balance two threads on mesh 1.
@@ -127,19 +134,6 @@ pub struct StableTimeStep {
     pub limit: StepLimit,
 }
 
-/// A surface quadrature point where a partner may apply a traction.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfacePoint {
-    /// Index of the face in [`LiquidSolver::surface_faces`].
-    pub face: usize,
-    /// Position, m.
-    pub position_m: Vec3,
-    /// Outward unit normal.
-    pub normal: Vec3,
-    /// Area weight (Jacobian times Gauss weight), m²: `∫ t da ≈ Σ t_q weight_q`.
-    pub weight_m2: f64,
-}
-
 /// Node-to-contribution adjacency (compressed rows), ascending in element order.
 #[derive(Clone, Debug, Default)]
 struct Adjacency {
@@ -195,9 +189,10 @@ struct FaceResponse {
     force: [Vec3; 4],
 }
 
-/// The liquid droplet solver. See the module docs.
+/// What never changes during a run: the mesh and everything derived from
+/// its reference configuration.
 #[derive(Clone, Debug)]
-pub struct LiquidSolver {
+pub struct LiquidModel {
     config: LiquidConfig,
     kernel: KernelMaterial,
     mesh: HexMesh,
@@ -205,182 +200,57 @@ pub struct LiquidSolver {
     mass: Vec<f64>,
     inv_mass: Vec<f64>,
     faces: Vec<Quad>,
-    face_weight: Vec<f64>,
     node_elements: Adjacency,
     node_faces: Adjacency,
-    state: LiquidState,
+}
+
+/// The loads in force: set before a step, held until changed.
+#[derive(Clone, Debug)]
+struct Loads {
     external_force: Vec<Vec3>,
+    face_weight: Vec<f64>,
+}
+
+/// Buffers of one force evaluation (per element, per face, per node).
+#[derive(Clone, Debug)]
+struct Scratch {
     elem: Vec<ElementResponse>,
     face: Vec<FaceResponse>,
     internal_force: Vec<Vec3>,
     surface_force: Vec<Vec3>,
-    forces_valid: bool,
+}
+
+/// The liquid droplet solver. See the module docs.
+#[derive(Clone, Debug)]
+pub struct LiquidSolver {
+    model: LiquidModel,
+    state: LiquidState,
+    loads: Loads,
+    scratch: Scratch,
     dt: f64,
-    stable: StableTimeStep,
+    initial_stable: StableTimeStep,
     initial_energy_j: f64,
     times: PhaseTimes,
 }
 
-impl LiquidSolver {
-    /// Builds the solver on `mesh` (its nodes are the reference configuration,
-    /// where p = 0) with every boundary face free (weight 0).
-    pub fn new(mesh: HexMesh, config: LiquidConfig) -> Result<Self, LiquidError> {
-        config.validate()?;
-        if mesh.elements.is_empty() {
-            return Err(LiquidError::Mesh("the mesh has no elements".into()));
-        }
-        mesh.check_orientation().map_err(|e| LiquidError::Mesh(e.to_string()))?;
-        let rho = config.material.density_kg_per_m3;
-        let n_nodes = mesh.nodes.len();
-        // Row-sum lumped mass m_a = rho ∫ N_a dV in the reference configuration.
-        let mass = fem::mass::lumped_mass(&mesh, rho).map_err(|e| LiquidError::Mesh(e.to_string()))?;
-        let mut ref_volume = Vec::with_capacity(mesh.elements.len());
-        for e in 0..mesh.elements.len() {
-            let vol = element::volume_and_gradient(&mesh.element_coords(e)).0;
-            if vol.is_nan() || vol <= 0.0 {
-                return Err(LiquidError::Mesh(format!("element {e} has non-positive volume {vol:e} m^3")));
-            }
-            ref_volume.push(vol);
-        }
-        if let Some(n) = mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
-            return Err(LiquidError::Mesh(format!("node {n} belongs to no element (zero lumped mass)")));
-        }
-        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
-        let faces = mesh.boundary_quads();
-        if faces.is_empty() {
-            return Err(LiquidError::Mesh("the mesh has no boundary faces".into()));
-        }
-        let node_elements = Adjacency::build(n_nodes, mesh.elements.iter(), 8);
-        let node_faces = Adjacency::build(n_nodes, faces.iter().map(|q| q.nodes), 4);
-        let kernel = KernelMaterial {
-            bulk_modulus_pa: config.material.bulk_modulus_pa,
-            viscosity_pa_s: config.material.viscosity_pa_s,
-        };
-        let state = LiquidState {
-            step: 0,
-            time_s: 0.0,
-            positions_m: mesh.nodes.clone(),
-            velocities_m_per_s: vec![config.initial_velocity_m_per_s; n_nodes],
-            external_work_j: 0.0,
-            previous_dt_s: 0.0,
-        };
-        let n_faces = faces.len();
-        let n_elements = mesh.elements.len();
-        let mut solver = Self {
-            config,
-            kernel,
-            mesh,
-            ref_volume,
-            mass,
-            inv_mass,
-            face_weight: vec![0.0; n_faces],
-            faces,
-            node_elements,
-            node_faces,
-            state,
-            external_force: vec![Vec3::zeros(); n_nodes],
-            elem: vec![
-                ElementResponse {
-                    force: [Vec3::zeros(); 8],
-                    volume_m3: 0.0,
-                    min_det: 0.0
-                };
-                n_elements
-            ],
-            face: vec![FaceResponse::default(); n_faces],
-            internal_force: vec![Vec3::zeros(); n_nodes],
-            surface_force: vec![Vec3::zeros(); n_nodes],
-            forces_valid: false,
-            dt: 0.0,
-            stable: StableTimeStep {
-                dt_s: 0.0,
-                wave_s: 0.0,
-                viscous_s: 0.0,
-                capillary_s: 0.0,
-                node: 0,
-                element: 0,
-                length_m: 0.0,
-                limit: StepLimit::Bulk,
-            },
-            initial_energy_j: 0.0,
-            times: PhaseTimes::default(),
-        };
-        solver.stable = solver.stable_time_step();
-        solver.dt = match solver.config.time_step {
-            TimeStepChoice::Auto { safety_factor } => safety_factor * solver.stable.dt_s,
-            TimeStepChoice::Fixed { dt_s } => {
-                if dt_s > solver.stable.dt_s {
-                    tracing::warn!(
-                        dt_s,
-                        stable_dt_s = solver.stable.dt_s,
-                        "fixed liquid time step exceeds the stable estimate"
-                    );
-                }
-                dt_s
-            }
-        };
-        solver.evaluate()?;
-        solver.initial_energy_j = solver.kinetic_energy_j() + solver.stored_energy_j() + solver.surface_energy_j();
-        Ok(solver)
-    }
+/// The forces of one state and what follows from them. Borrowed from the
+/// solver that computed it ([`LiquidSolver::evaluate`]), so it is always the
+/// evaluation of the current state.
+#[derive(Clone, Copy)]
+pub struct Evaluation<'a> {
+    model: &'a LiquidModel,
+    state: &'a LiquidState,
+    loads: &'a Loads,
+    scratch: &'a Scratch,
+}
 
-    /// The configuration in use.
-    pub fn config(&self) -> &LiquidConfig {
-        &self.config
-    }
-
-    /// The mesh: connectivity, sets and the reference node positions, m.
-    pub fn mesh(&self) -> &HexMesh {
-        &self.mesh
-    }
-
-    /// The liquid's boundary faces (outward oriented), in the order of
-    /// [`fem::HexMesh::boundary_quads`]; per-face data is indexed alike.
-    pub fn surface_faces(&self) -> &[Quad] {
-        &self.faces
-    }
-
-    /// Lumped nodal masses, kg.
-    pub fn masses(&self) -> &[f64] {
-        &self.mass
-    }
-
-    /// Reference element volumes V_e (where p = 0), m³.
-    pub fn reference_volumes(&self) -> &[f64] {
-        &self.ref_volume
-    }
-
-    /// The time step in use, s.
-    pub fn dt(&self) -> f64 {
-        self.dt
-    }
-
-    /// Sets the time step, s (e.g. the coupler's common step).
-    pub fn set_dt(&mut self, dt_s: f64) -> Result<(), LiquidError> {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(LiquidError::Config {
-                key: "time.dt_s".into(),
-                value: format!("{dt_s:e}"),
-                range: "a finite step > 0 s".into(),
-            });
-        }
-        self.dt = dt_s;
-        Ok(())
-    }
-
-    /// The stable step estimated when the solver was built, s.
-    pub fn initial_stable_time_step(&self) -> StableTimeStep {
-        self.stable
-    }
-
-    /// Stable time step estimate for the current configuration (see
-    /// [`StableTimeStep`]).
-    pub fn stable_time_step(&self) -> StableTimeStep {
+impl LiquidModel {
+    /// Nodal stable time step bounds at positions `x` (see [`StableTimeStep`]).
+    pub fn stable_time_step(&self, x: &[Vec3]) -> StableTimeStep {
         let m = &self.config.material;
         let rho = m.density_kg_per_m3;
         let c = m.wave_speed_m_per_s();
         let nu_l = 2.0 * m.viscosity_pa_s / rho;
-        let x = &self.state.positions_m;
         // Per element: h, omega_e^2 and lambda_e, weighted by the element's
         // mass share rho V_e / 8 at each of its nodes.
         let n_nodes = x.len();
@@ -458,6 +328,244 @@ impl LiquidSolver {
         }
     }
 
+    /// The force evaluation of `state` under `loads` into `scratch`.
+    fn evaluate(&self, state: &LiquidState, loads: &Loads, scratch: &mut Scratch, times: &mut PhaseTimes) {
+        let t0 = std::time::Instant::now();
+        let x = &state.positions_m;
+        let v = &state.velocities_m_per_s;
+        let elements = &self.mesh.elements;
+        let ref_volume = &self.ref_volume;
+        let kernel = self.kernel;
+        scratch
+            .elem
+            .par_iter_mut()
+            .with_min_len(ELEMENT_CHUNK)
+            .enumerate()
+            .for_each(|(e, out)| {
+                let conn = &elements[e];
+                let xe = conn.map(|n| x[n]);
+                let ve = conn.map(|n| v[n]);
+                *out = element::element_response(&xe, &ve, ref_volume[e], &kernel);
+            });
+        let t1 = std::time::Instant::now();
+        let cap = self.config.capillarity;
+        let faces = &self.faces;
+        let weights = &loads.face_weight;
+        scratch
+            .face
+            .par_iter_mut()
+            .with_min_len(ELEMENT_CHUNK)
+            .enumerate()
+            .for_each(|(f, out)| {
+                let xf = faces[f].nodes.map(|n| x[n]);
+                let gamma = capillarity::face_tension(cap.gamma_gl_n_per_m, cap.gamma_w_n_per_m, weights[f]);
+                let (area_m2, energy_j, force) = capillarity::face_response(&xf, gamma);
+                *out = FaceResponse { area_m2, energy_j, force };
+            });
+        let t2 = std::time::Instant::now();
+        let elem = &scratch.elem;
+        let node_elements = &self.node_elements;
+        scratch
+            .internal_force
+            .par_iter_mut()
+            .with_min_len(NODE_CHUNK)
+            .enumerate()
+            .for_each(|(n, f)| {
+                let mut s = Vec3::zeros();
+                for &slot in node_elements.row(n) {
+                    let slot = slot as usize;
+                    s += elem[slot / 8].force[slot % 8];
+                }
+                *f = s;
+            });
+        let face = &scratch.face;
+        let node_faces = &self.node_faces;
+        scratch
+            .surface_force
+            .par_iter_mut()
+            .with_min_len(NODE_CHUNK)
+            .enumerate()
+            .for_each(|(n, f)| {
+                let mut s = Vec3::zeros();
+                for &slot in node_faces.row(n) {
+                    let slot = slot as usize;
+                    s += face[slot / 4].force[slot % 4];
+                }
+                *f = s;
+            });
+        let t3 = std::time::Instant::now();
+        times.elements_s += (t1 - t0).as_secs_f64();
+        times.faces_s += (t2 - t1).as_secs_f64();
+        times.gather_s += (t3 - t2).as_secs_f64();
+        times.evaluations += 1;
+    }
+}
+
+impl LiquidSolver {
+    /// Builds the solver on `mesh` (its nodes are the reference configuration,
+    /// where p = 0) with every boundary face free (weight 0).
+    ///
+    /// # Panics
+    /// On a configuration that breaks its documented ranges (a programming
+    /// error: scenes are validated before they reach the solver).
+    pub fn new(mesh: HexMesh, config: LiquidConfig) -> Result<Self, LiquidError> {
+        config.assert_valid();
+        if mesh.elements.is_empty() {
+            return Err(LiquidError::Mesh("the mesh has no elements".into()));
+        }
+        mesh.check_orientation().map_err(|e| LiquidError::Mesh(e.to_string()))?;
+        let rho = config.material.density_kg_per_m3;
+        let n_nodes = mesh.nodes.len();
+        // Row-sum lumped mass m_a = rho ∫ N_a dV in the reference configuration.
+        let mass = fem::mass::lumped_mass(&mesh, rho).map_err(|e| LiquidError::Mesh(e.to_string()))?;
+        let mut ref_volume = Vec::with_capacity(mesh.elements.len());
+        for e in 0..mesh.elements.len() {
+            let vol = element::volume_and_gradient(&mesh.element_coords(e)).0;
+            if vol.is_nan() || vol <= 0.0 {
+                return Err(LiquidError::Mesh(format!("element {e} has non-positive volume {vol:e} m^3")));
+            }
+            ref_volume.push(vol);
+        }
+        if let Some(n) = mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
+            return Err(LiquidError::Mesh(format!("node {n} belongs to no element (zero lumped mass)")));
+        }
+        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
+        let faces = mesh.boundary_quads();
+        if faces.is_empty() {
+            return Err(LiquidError::Mesh("the mesh has no boundary faces".into()));
+        }
+        let node_elements = Adjacency::build(n_nodes, mesh.elements.iter(), 8);
+        let node_faces = Adjacency::build(n_nodes, faces.iter().map(|q| q.nodes), 4);
+        let kernel = KernelMaterial {
+            bulk_modulus_pa: config.material.bulk_modulus_pa,
+            viscosity_pa_s: config.material.viscosity_pa_s,
+        };
+        let state = LiquidState {
+            step: 0,
+            time_s: 0.0,
+            positions_m: mesh.nodes.clone(),
+            velocities_m_per_s: vec![config.initial_velocity_m_per_s; n_nodes],
+            external_work_j: 0.0,
+            previous_dt_s: 0.0,
+        };
+        let n_faces = faces.len();
+        let n_elements = mesh.elements.len();
+        let model = LiquidModel {
+            config,
+            kernel,
+            mesh,
+            ref_volume,
+            mass,
+            inv_mass,
+            faces,
+            node_elements,
+            node_faces,
+        };
+        let initial_stable = model.stable_time_step(&state.positions_m);
+        let dt = match model.config.time_step {
+            TimeStepChoice::Auto { safety_factor } => safety_factor * initial_stable.dt_s,
+            TimeStepChoice::Fixed { dt_s } => {
+                if dt_s > initial_stable.dt_s {
+                    tracing::warn!(
+                        dt_s,
+                        stable_dt_s = initial_stable.dt_s,
+                        "fixed liquid time step exceeds the stable estimate"
+                    );
+                }
+                dt_s
+            }
+        };
+        let mut solver = Self {
+            loads: Loads {
+                external_force: vec![Vec3::zeros(); n_nodes],
+                face_weight: vec![0.0; n_faces],
+            },
+            scratch: Scratch {
+                elem: vec![
+                    ElementResponse {
+                        force: [Vec3::zeros(); 8],
+                        volume_m3: 0.0,
+                        min_det: 0.0
+                    };
+                    n_elements
+                ],
+                face: vec![FaceResponse::default(); n_faces],
+                internal_force: vec![Vec3::zeros(); n_nodes],
+                surface_force: vec![Vec3::zeros(); n_nodes],
+            },
+            model,
+            state,
+            dt,
+            initial_stable,
+            initial_energy_j: 0.0,
+            times: PhaseTimes::default(),
+        };
+        let energy = {
+            let e = solver.evaluate()?;
+            e.kinetic_energy_j() + e.stored_energy_j() + e.surface_energy_j()
+        };
+        solver.initial_energy_j = energy;
+        Ok(solver)
+    }
+
+    /// The model: mesh, masses, material; what never changes.
+    pub fn model(&self) -> &LiquidModel {
+        &self.model
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &LiquidConfig {
+        &self.model.config
+    }
+
+    /// The mesh: connectivity, sets and the reference node positions, m.
+    pub fn mesh(&self) -> &HexMesh {
+        &self.model.mesh
+    }
+
+    /// The liquid's boundary faces (outward oriented), in the order of
+    /// [`fem::HexMesh::boundary_quads`]; per-face data is indexed alike.
+    pub fn surface_faces(&self) -> &[Quad] {
+        &self.model.faces
+    }
+
+    /// Lumped nodal masses, kg.
+    pub fn masses(&self) -> &[f64] {
+        &self.model.mass
+    }
+
+    /// Reference element volumes V_e (where p = 0), m³.
+    pub fn reference_volumes(&self) -> &[f64] {
+        &self.model.ref_volume
+    }
+
+    /// The time step in use, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Sets the time step, s (e.g. the coupler's common step).
+    ///
+    /// # Panics
+    /// If `dt_s` is not finite and positive (the coupler validates its step).
+    pub fn set_dt(&mut self, dt_s: f64) {
+        assert!(
+            dt_s.is_finite() && dt_s > 0.0,
+            "liquid time step must be finite and > 0 s, got {dt_s:e}"
+        );
+        self.dt = dt_s;
+    }
+
+    /// The stable step estimated when the solver was built, s.
+    pub fn initial_stable_time_step(&self) -> StableTimeStep {
+        self.initial_stable
+    }
+
+    /// Stable time step estimate at the current positions (see [`StableTimeStep`]).
+    pub fn stable_time_step(&self) -> StableTimeStep {
+        self.model.stable_time_step(&self.state.positions_m)
+    }
+
     /// The current state (read-only).
     pub fn state(&self) -> &LiquidState {
         &self.state
@@ -468,10 +576,10 @@ impl LiquidSolver {
         self.state.clone()
     }
 
-    /// Returns to a saved state. The external forces, face weights and dt are
-    /// not part of the state: set them again if they changed.
+    /// Returns to a saved state. The loads and dt are not part of the state:
+    /// set them again if they changed.
     pub fn restore(&mut self, state: LiquidState) -> Result<(), LiquidError> {
-        let n = self.mesh.nodes.len();
+        let n = self.model.mesh.nodes.len();
         for (what, got) in [
             ("checkpoint positions", state.positions_m.len()),
             ("checkpoint velocities", state.velocities_m_per_s.len()),
@@ -481,7 +589,6 @@ impl LiquidSolver {
             }
         }
         self.state = state;
-        self.forces_valid = false;
         Ok(())
     }
 
@@ -505,198 +612,107 @@ impl LiquidSolver {
         &self.state.velocities_m_per_s
     }
 
-    /// Velocities at the current time `v^n = v^{n-1/2} + dt_old/2 M^-1 F^n`
-    /// (the stored velocity before the first step), m/s. Needs current forces:
-    /// call [`evaluate`](Self::evaluate) first.
-    pub fn velocities_at_time(&self) -> Vec<Vec3> {
-        assert!(self.forces_valid, "velocities_at_time needs evaluate() first");
-        let h = 0.5 * self.state.previous_dt_s;
-        (0..self.mass.len())
-            .map(|n| self.state.velocities_m_per_s[n] + self.total_force(n) * (h * self.inv_mass[n]))
-            .collect()
-    }
-
     /// External nodal forces applied every step until changed, N.
     pub fn external_forces(&self) -> &[Vec3] {
-        &self.external_force
+        &self.loads.external_force
     }
 
     /// Mutable external nodal forces, N (applied from the next step on).
     pub fn external_forces_mut(&mut self) -> &mut [Vec3] {
-        &mut self.external_force
+        &mut self.loads.external_force
     }
 
     /// Replaces the external nodal forces, N (one per node).
     pub fn set_external_forces(&mut self, forces_n: &[Vec3]) -> Result<(), LiquidError> {
-        if forces_n.len() != self.external_force.len() {
+        if forces_n.len() != self.loads.external_force.len() {
             return Err(LiquidError::Length {
                 what: "external nodal forces",
                 got: forces_n.len(),
-                expected: self.external_force.len(),
+                expected: self.loads.external_force.len(),
             });
         }
-        self.external_force.copy_from_slice(forces_n);
+        self.loads.external_force.copy_from_slice(forces_n);
         Ok(())
     }
 
     /// Removes every external force.
     pub fn clear_external_forces(&mut self) {
-        self.external_force.iter_mut().for_each(|f| *f = Vec3::zeros());
+        self.loads.external_force.iter_mut().for_each(|f| *f = Vec3::zeros());
     }
 
     /// The 2x2 Gauss points of every surface face in the current
     /// configuration, face-major (four per face, in [`surface_faces`](Self::surface_faces) order).
     pub fn surface_points(&self) -> Vec<SurfacePoint> {
-        let x = &self.state.positions_m;
-        let mut out = Vec::with_capacity(4 * self.faces.len());
-        for (f, quad) in self.faces.iter().enumerate() {
-            let xf = quad.nodes.map(|n| x[n]);
-            for q in 0..4 {
-                let (a, b) = capillarity::tangents(&xf, q);
-                let n = a.cross(&b);
-                let w = n.norm();
-                let p: Vec3 = (0..4).map(|k| xf[k] * N_QUAD[q][k]).sum();
-                out.push(SurfacePoint {
-                    face: f,
-                    position_m: p,
-                    normal: if w > 0.0 { n / w } else { Vec3::zeros() },
-                    weight_m2: w,
-                });
-            }
-        }
-        out
+        fem::surface::gauss_points(&self.state.positions_m, &self.model.faces)
     }
 
     /// Adds surface tractions, Pa, given at the points of
     /// [`surface_points`](Self::surface_points) (same order), to the external
-    /// forces as consistent nodal forces `F_a = Σ_q N_a(q) t_q weight_q`.
+    /// forces as consistent nodal forces `F_a = Σ_q N_a(q) t_q da_q`.
     pub fn add_surface_tractions(&mut self, tractions_pa: &[Vec3]) -> Result<(), LiquidError> {
-        let points = self.surface_points();
-        if tractions_pa.len() != points.len() {
+        if tractions_pa.len() != 4 * self.model.faces.len() {
             return Err(LiquidError::Length {
                 what: "surface tractions",
                 got: tractions_pa.len(),
-                expected: points.len(),
+                expected: 4 * self.model.faces.len(),
             });
         }
-        for (i, (p, t)) in points.iter().zip(tractions_pa).enumerate() {
-            let q = i % 4;
-            let nodes = self.faces[p.face].nodes;
-            for k in 0..4 {
-                self.external_force[nodes[k]] += t * (N_QUAD[q][k] * p.weight_m2);
-            }
-        }
+        fem::surface::add_traction_forces(
+            &self.state.positions_m,
+            &self.model.faces,
+            tractions_pa,
+            &mut self.loads.external_force,
+        );
         Ok(())
     }
 
     /// Wetted fraction w_f of each surface face (0 free, 1 wetted).
     pub fn face_weights(&self) -> &[f64] {
-        &self.face_weight
+        &self.loads.face_weight
     }
 
     /// Sets the wetted fractions w_f in [0, 1] of the surface energy
     /// `Σ_f A_f [gamma_GL (1 - w_f) + gamma_w w_f]`.
     pub fn set_face_weights(&mut self, weights: &[f64]) -> Result<(), LiquidError> {
-        if weights.len() != self.faces.len() {
+        if weights.len() != self.model.faces.len() {
             return Err(LiquidError::Length {
                 what: "face weights",
                 got: weights.len(),
-                expected: self.faces.len(),
+                expected: self.model.faces.len(),
             });
         }
         if let Some((i, w)) = weights.iter().enumerate().find(|(_, w)| !(0.0..=1.0).contains(*w)) {
-            return Err(LiquidError::Config {
-                key: format!("face weight {i}"),
-                value: format!("{w}"),
-                range: "0 <= w <= 1".into(),
-            });
+            return Err(LiquidError::Input(format!("face weight {i} = {w}: expected 0 <= w <= 1")));
         }
-        self.face_weight.copy_from_slice(weights);
-        self.forces_valid = false;
+        self.loads.face_weight.copy_from_slice(weights);
         Ok(())
     }
 
-    /// Computes the internal and capillary forces of the current state (if
-    /// not already current) and checks the element guard (no inverted element).
-    pub fn evaluate(&mut self) -> Result<(), LiquidError> {
-        self.evaluate_unchecked();
+    /// Computes the forces of the current state and checks the element guard
+    /// (no inverted element); the result is read through the [`Evaluation`].
+    pub fn evaluate(&mut self) -> Result<Evaluation<'_>, LiquidError> {
+        self.model.evaluate(&self.state, &self.loads, &mut self.scratch, &mut self.times);
         let t = std::time::Instant::now();
         let checked = self.check_elements();
         self.times.update_s += t.elapsed().as_secs_f64();
-        checked
+        checked?;
+        Ok(self.evaluation())
     }
 
     /// Computes the forces of the current state without the guards, e.g. to
     /// write out the state a guard stopped at.
-    pub fn evaluate_unchecked(&mut self) {
-        if self.forces_valid {
-            return;
+    pub fn evaluate_unchecked(&mut self) -> Evaluation<'_> {
+        self.model.evaluate(&self.state, &self.loads, &mut self.scratch, &mut self.times);
+        self.evaluation()
+    }
+
+    fn evaluation(&self) -> Evaluation<'_> {
+        Evaluation {
+            model: &self.model,
+            state: &self.state,
+            loads: &self.loads,
+            scratch: &self.scratch,
         }
-        let t0 = std::time::Instant::now();
-        let x = &self.state.positions_m;
-        let v = &self.state.velocities_m_per_s;
-        let elements = &self.mesh.elements;
-        let ref_volume = &self.ref_volume;
-        let kernel = self.kernel;
-        self.elem
-            .par_iter_mut()
-            .with_min_len(ELEMENT_CHUNK)
-            .enumerate()
-            .for_each(|(e, out)| {
-                let conn = &elements[e];
-                let xe = conn.map(|n| x[n]);
-                let ve = conn.map(|n| v[n]);
-                *out = element::element_response(&xe, &ve, ref_volume[e], &kernel);
-            });
-        let t1 = std::time::Instant::now();
-        let cap = self.config.capillarity;
-        let faces = &self.faces;
-        let weights = &self.face_weight;
-        self.face
-            .par_iter_mut()
-            .with_min_len(ELEMENT_CHUNK)
-            .enumerate()
-            .for_each(|(f, out)| {
-                let xf = faces[f].nodes.map(|n| x[n]);
-                let gamma = capillarity::face_tension(cap.gamma_gl_n_per_m, cap.gamma_w_n_per_m, weights[f]);
-                let (area_m2, energy_j, force) = capillarity::face_response(&xf, gamma);
-                *out = FaceResponse { area_m2, energy_j, force };
-            });
-        let t2 = std::time::Instant::now();
-        let elem = &self.elem;
-        let node_elements = &self.node_elements;
-        self.internal_force
-            .par_iter_mut()
-            .with_min_len(NODE_CHUNK)
-            .enumerate()
-            .for_each(|(n, f)| {
-                let mut s = Vec3::zeros();
-                for &slot in node_elements.row(n) {
-                    let slot = slot as usize;
-                    s += elem[slot / 8].force[slot % 8];
-                }
-                *f = s;
-            });
-        let face = &self.face;
-        let node_faces = &self.node_faces;
-        self.surface_force
-            .par_iter_mut()
-            .with_min_len(NODE_CHUNK)
-            .enumerate()
-            .for_each(|(n, f)| {
-                let mut s = Vec3::zeros();
-                for &slot in node_faces.row(n) {
-                    let slot = slot as usize;
-                    s += face[slot / 4].force[slot % 4];
-                }
-                *f = s;
-            });
-        self.forces_valid = true;
-        let t3 = std::time::Instant::now();
-        self.times.elements_s += (t1 - t0).as_secs_f64();
-        self.times.faces_s += (t2 - t1).as_secs_f64();
-        self.times.gather_s += (t3 - t2).as_secs_f64();
-        self.times.evaluations += 1;
     }
 
     /// Wall time per phase accumulated so far.
@@ -709,15 +725,18 @@ impl LiquidSolver {
         self.times = PhaseTimes::default();
     }
 
-    /// Guard: the first (lowest-index) inverted element, or a non-finite force.
+    /// Guard: the first (lowest-index) inverted element.
     fn check_elements(&self) -> Result<(), LiquidError> {
-        for (e, r) in self.elem.iter().enumerate() {
+        for (e, r) in self.scratch.elem.iter().enumerate() {
             if r.min_det.is_nan() || r.min_det <= 0.0 || !r.volume_m3.is_finite() {
-                let kind = InstabilityKind::Inverted {
-                    min_det_m3: r.min_det,
-                    j_bar: r.volume_m3 / self.ref_volume[e],
+                let cause = Cause::Inverted {
+                    measure: format!(
+                        "min det J = {:.3e} m^3, J-bar = {:.4}",
+                        r.min_det,
+                        r.volume_m3 / self.model.ref_volume[e]
+                    ),
                 };
-                return Err(self.instability(kind, Some(e), None));
+                return Err(self.instability(cause, Some(e), None));
             }
         }
         Ok(())
@@ -725,42 +744,43 @@ impl LiquidSolver {
 
     /// Guard: a non-finite total nodal force (internal, capillary or external).
     fn check_forces(&self) -> Result<(), LiquidError> {
-        for n in 0..self.mass.len() {
+        for n in 0..self.model.mass.len() {
             let f = self.total_force(n);
             if !f.iter().all(|c| c.is_finite()) {
-                let what = if !self.external_force[n].iter().all(|c| c.is_finite()) {
+                let what = if !self.loads.external_force[n].iter().all(|c| c.is_finite()) {
                     "external force"
-                } else if !self.surface_force[n].iter().all(|c| c.is_finite()) {
+                } else if !self.scratch.surface_force[n].iter().all(|c| c.is_finite()) {
                     "surface force"
                 } else {
                     "internal force"
                 };
-                let e = self.node_elements.row(n).first().map(|&s| s as usize / 8);
-                return Err(self.instability(InstabilityKind::NonFinite { what }, e, Some(n)));
+                let e = self.model.node_elements.row(n).first().map(|&s| s as usize / 8);
+                return Err(self.instability(Cause::NonFinite { what }, e, Some(n)));
             }
         }
         Ok(())
     }
 
-    fn instability(&self, kind: InstabilityKind, element: Option<usize>, node: Option<usize>) -> LiquidError {
+    fn instability(&self, cause: Cause, element: Option<usize>, node: Option<usize>) -> LiquidError {
         let x = &self.state.positions_m;
         let p = match (element, node) {
             (_, Some(n)) => x[n],
-            (Some(e), None) => self.mesh.elements[e].iter().map(|&n| x[n]).sum::<Vec3>() / 8.0,
+            (Some(e), None) => self.model.mesh.elements[e].iter().map(|&n| x[n]).sum::<Vec3>() / 8.0,
             (None, None) => self.centre_of_mass(),
         };
         let stable = if p.iter().all(|c| c.is_finite()) {
             self.stable_time_step().dt_s
         } else {
-            self.stable.dt_s
+            self.initial_stable.dt_s
         };
         LiquidError::Unstable(Box::new(Instability {
+            solver: "liquid",
             step: self.state.step,
             time_s: self.state.time_s,
-            kind,
+            cause,
             element,
             node,
-            position_m: [p.x, p.y, p.z],
+            position_m: p,
             stable_dt_s: stable,
             dt_s: self.dt,
         }))
@@ -768,7 +788,7 @@ impl LiquidSolver {
 
     #[inline]
     fn total_force(&self, n: usize) -> Vec3 {
-        self.internal_force[n] + self.surface_force[n] + self.external_force[n]
+        self.scratch.internal_force[n] + self.scratch.surface_force[n] + self.loads.external_force[n]
     }
 
     /// Advances one step of `dt` (see the module docs). On a guard failure
@@ -781,37 +801,37 @@ impl LiquidSolver {
         let dt = self.dt;
         let kick = 0.5 * (self.state.previous_dt_s + dt);
         let mut ext_work = 0.0;
-        let n_nodes = self.mass.len();
+        let n_nodes = self.model.mass.len();
         for n in 0..n_nodes {
             let f = self.total_force(n);
-            let v = self.state.velocities_m_per_s[n] + f * (kick * self.inv_mass[n]);
+            let v = self.state.velocities_m_per_s[n] + f * (kick * self.model.inv_mass[n]);
             self.state.velocities_m_per_s[n] = v;
             self.state.positions_m[n] += v * dt;
-            ext_work += self.external_force[n].dot(&v) * dt;
+            ext_work += self.loads.external_force[n].dot(&v) * dt;
         }
         self.state.external_work_j += ext_work;
-        self.forces_valid = false;
         // Guards on the new state.
         for n in 0..n_nodes {
             let ok_x = self.state.positions_m[n].iter().all(|c| c.is_finite());
             let ok_v = self.state.velocities_m_per_s[n].iter().all(|c| c.is_finite());
             if !(ok_x && ok_v) {
                 let what = if ok_x { "velocity" } else { "position" };
-                let e = self.node_elements.row(n).first().map(|&s| s as usize / 8);
-                return Err(self.instability(InstabilityKind::NonFinite { what }, e, Some(n)));
+                let e = self.model.node_elements.row(n).first().map(|&s| s as usize / 8);
+                return Err(self.instability(Cause::NonFinite { what }, e, Some(n)));
             }
         }
         let kinetic = self.kinetic_energy_j();
         let available = self.initial_energy_j + self.state.external_work_j.max(0.0);
-        let floor = 1e-9 * self.mass.iter().sum::<f64>() * self.config.material.bulk_modulus_pa / self.config.material.density_kg_per_m3;
-        if kinetic > self.config.runaway_energy_factor * available.max(floor) {
+        let m = &self.model.config.material;
+        let floor = 1e-9 * self.total_mass_kg() * m.bulk_modulus_pa / m.density_kg_per_m3;
+        if kinetic > self.model.config.runaway_energy_factor * available.max(floor) {
             // Name the node with the largest kinetic energy.
             let (n, _) = (0..n_nodes)
-                .map(|n| (n, self.mass[n] * self.state.velocities_m_per_s[n].norm_squared()))
+                .map(|n| (n, self.model.mass[n] * self.state.velocities_m_per_s[n].norm_squared()))
                 .fold((0, -1.0), |b, c| if c.1 > b.1 { c } else { b });
-            let e = self.node_elements.row(n).first().map(|&s| s as usize / 8);
+            let e = self.model.node_elements.row(n).first().map(|&s| s as usize / 8);
             return Err(self.instability(
-                InstabilityKind::RunawayKineticEnergy {
+                Cause::RunawayEnergy {
                     kinetic_j: kinetic,
                     available_j: available,
                 },
@@ -836,110 +856,165 @@ impl LiquidSolver {
 
     /// Kinetic energy of the stored velocities `Σ m v^2 / 2`, J.
     pub fn kinetic_energy_j(&self) -> f64 {
-        self.mass
-            .iter()
-            .zip(&self.state.velocities_m_per_s)
-            .map(|(m, v)| 0.5 * m * v.norm_squared())
-            .sum()
-    }
-
-    /// Stored volumetric energy `Σ_e V_e W(J̄_e)` (see
-    /// [`element::stored_energy_density`]), J. Needs current forces.
-    pub fn stored_energy_j(&self) -> f64 {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        let kappa = self.config.material.bulk_modulus_pa;
-        self.elem
-            .iter()
-            .zip(&self.ref_volume)
-            .map(|(r, v0)| v0 * element::stored_energy_density(kappa, r.volume_m3 / v0))
-            .sum()
-    }
-
-    /// Surface energy `Σ_f gamma_f A_f`, J. Needs current forces.
-    pub fn surface_energy_j(&self) -> f64 {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        self.face.iter().map(|f| f.energy_j).sum()
-    }
-
-    /// Discrete surface area `Σ_f A_f`, m². Needs current forces.
-    pub fn surface_area_m2(&self) -> f64 {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        self.face.iter().map(|f| f.area_m2).sum()
-    }
-
-    /// Per-face discrete areas, m². Needs current forces.
-    pub fn face_areas(&self) -> Vec<f64> {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        self.face.iter().map(|f| f.area_m2).collect()
-    }
-
-    /// Current volume `Σ_e v_e`, m³. Needs current forces.
-    pub fn volume_m3(&self) -> f64 {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        self.elem.iter().map(|r| r.volume_m3).sum()
-    }
-
-    /// Current element volumes v_e, m³. Needs current forces.
-    pub fn element_volumes(&self) -> Vec<f64> {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        self.elem.iter().map(|r| r.volume_m3).collect()
-    }
-
-    /// Mean-dilatation J̄_e = v_e / V_e per element. Needs current forces.
-    pub fn element_j(&self) -> Vec<f64> {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        self.elem.iter().zip(&self.ref_volume).map(|(r, v0)| r.volume_m3 / v0).collect()
-    }
-
-    /// Element pressures p_e = -kappa ln J̄_e (eq. 2.3), Pa. Needs current forces.
-    pub fn element_pressures(&self) -> Vec<f64> {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        let kappa = self.config.material.bulk_modulus_pa;
-        self.elem
-            .iter()
-            .zip(&self.ref_volume)
-            .map(|(r, v0)| element::pressure(kappa, r.volume_m3 / v0))
-            .collect()
-    }
-
-    /// Nodal capillary forces `-∂E/∂x`, N. Needs current forces.
-    pub fn surface_forces(&self) -> &[Vec3] {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        &self.surface_force
-    }
-
-    /// Nodal internal (pressure plus viscous) forces, N. Needs current forces.
-    pub fn internal_forces(&self) -> &[Vec3] {
-        debug_assert!(self.forces_valid, "call evaluate() before reading force-evaluation results");
-        &self.internal_force
+        self.model.kinetic_energy_j(&self.state.velocities_m_per_s)
     }
 
     /// Total mass, kg.
     pub fn total_mass_kg(&self) -> f64 {
-        self.mass.iter().sum()
+        self.model.mass.iter().sum()
     }
 
     /// Centre of mass `Σ m x / Σ m`, m.
     pub fn centre_of_mass(&self) -> Vec3 {
         let m: f64 = self.total_mass_kg();
-        self.mass.iter().zip(&self.state.positions_m).map(|(mi, x)| x * *mi).sum::<Vec3>() / m
+        self.model
+            .mass
+            .iter()
+            .zip(&self.state.positions_m)
+            .map(|(mi, x)| x * *mi)
+            .sum::<Vec3>()
+            / m
     }
 
     /// Linear momentum of the stored velocities `Σ m v`, kg m/s.
     pub fn linear_momentum(&self) -> Vec3 {
-        self.mass.iter().zip(&self.state.velocities_m_per_s).map(|(m, v)| v * *m).sum()
+        self.model
+            .mass
+            .iter()
+            .zip(&self.state.velocities_m_per_s)
+            .map(|(m, v)| v * *m)
+            .sum()
     }
 
     /// Angular momentum about the origin `Σ m x^n × v^{n-1/2}`, kg m²/s
     /// (the quantity the leapfrog scheme conserves exactly).
     pub fn angular_momentum(&self) -> Vec3 {
-        (0..self.mass.len())
-            .map(|n| self.state.positions_m[n].cross(&self.state.velocities_m_per_s[n]) * self.mass[n])
+        (0..self.model.mass.len())
+            .map(|n| self.state.positions_m[n].cross(&self.state.velocities_m_per_s[n]) * self.model.mass[n])
             .sum()
     }
 
     /// Total mechanical energy at build time (kinetic + stored + surface), J.
     pub fn initial_energy_j(&self) -> f64 {
         self.initial_energy_j
+    }
+}
+
+impl LiquidModel {
+    fn kinetic_energy_j(&self, v: &[Vec3]) -> f64 {
+        self.mass.iter().zip(v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum()
+    }
+}
+
+impl Evaluation<'_> {
+    /// The positions the forces were evaluated at, m.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.state.positions_m
+    }
+
+    /// The mesh (connectivity and reference positions).
+    pub fn mesh(&self) -> &HexMesh {
+        &self.model.mesh
+    }
+
+    /// The evaluated state.
+    pub fn state(&self) -> &LiquidState {
+        self.state
+    }
+
+    /// Lumped nodal masses, kg.
+    pub fn masses(&self) -> &[f64] {
+        &self.model.mass
+    }
+
+    /// The boundary faces.
+    pub fn surface_faces(&self) -> &[Quad] {
+        &self.model.faces
+    }
+
+    /// Kinetic energy of the stored velocities, J.
+    pub fn kinetic_energy_j(&self) -> f64 {
+        self.model.kinetic_energy_j(&self.state.velocities_m_per_s)
+    }
+
+    /// Stored volumetric energy `Σ_e V_e W(J̄_e)` (see
+    /// [`element::stored_energy_density`]), J.
+    pub fn stored_energy_j(&self) -> f64 {
+        let kappa = self.model.config.material.bulk_modulus_pa;
+        self.scratch
+            .elem
+            .iter()
+            .zip(&self.model.ref_volume)
+            .map(|(r, v0)| v0 * element::stored_energy_density(kappa, r.volume_m3 / v0))
+            .sum()
+    }
+
+    /// Surface energy `Σ_f gamma_f A_f`, J.
+    pub fn surface_energy_j(&self) -> f64 {
+        self.scratch.face.iter().map(|f| f.energy_j).sum()
+    }
+
+    /// Discrete surface area `Σ_f A_f`, m².
+    pub fn surface_area_m2(&self) -> f64 {
+        self.scratch.face.iter().map(|f| f.area_m2).sum()
+    }
+
+    /// Per-face discrete areas, m².
+    pub fn face_areas(&self) -> Vec<f64> {
+        self.scratch.face.iter().map(|f| f.area_m2).collect()
+    }
+
+    /// Current volume `Σ_e v_e`, m³.
+    pub fn volume_m3(&self) -> f64 {
+        self.scratch.elem.iter().map(|r| r.volume_m3).sum()
+    }
+
+    /// Current element volumes v_e, m³.
+    pub fn element_volumes(&self) -> Vec<f64> {
+        self.scratch.elem.iter().map(|r| r.volume_m3).collect()
+    }
+
+    /// Mean-dilatation J̄_e = v_e / V_e per element.
+    pub fn element_j(&self) -> Vec<f64> {
+        self.scratch
+            .elem
+            .iter()
+            .zip(&self.model.ref_volume)
+            .map(|(r, v0)| r.volume_m3 / v0)
+            .collect()
+    }
+
+    /// Element pressures p_e = -kappa ln J̄_e (eq. 2.3), Pa.
+    pub fn element_pressures(&self) -> Vec<f64> {
+        let kappa = self.model.config.material.bulk_modulus_pa;
+        self.scratch
+            .elem
+            .iter()
+            .zip(&self.model.ref_volume)
+            .map(|(r, v0)| element::pressure(kappa, r.volume_m3 / v0))
+            .collect()
+    }
+
+    /// Nodal capillary forces `-∂E/∂x`, N.
+    pub fn surface_forces(&self) -> &[Vec3] {
+        &self.scratch.surface_force
+    }
+
+    /// Nodal internal (pressure plus viscous) forces, N.
+    pub fn internal_forces(&self) -> &[Vec3] {
+        &self.scratch.internal_force
+    }
+
+    /// Velocities at the current time `v^n = v^{n-1/2} + dt_old/2 M^-1 F^n`
+    /// (the stored velocity before the first step), m/s.
+    pub fn velocities_at_time(&self) -> Vec<Vec3> {
+        let h = 0.5 * self.state.previous_dt_s;
+        let s = self.scratch;
+        (0..self.model.mass.len())
+            .map(|n| {
+                let f = s.internal_force[n] + s.surface_force[n] + self.loads.external_force[n];
+                self.state.velocities_m_per_s[n] + f * (h * self.model.inv_mass[n])
+            })
+            .collect()
     }
 }

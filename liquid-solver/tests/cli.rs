@@ -136,7 +136,8 @@ fn unstable_run_exits_with_code_3_and_keeps_its_output() {
 fn scene_with_a_substrate_is_refused_with_the_key() {
     let text = SMALL.replace("l2_perturbation = 0.05\n", "").replace("[capillarity]", "[substrate]\nkind = \"rigid-plate\"\n[adhesion]\nsigma_m = 3.05e-10\nepsilon_j = 8.4725e-21\nbeta_liquid_per_m3 = 3.33e28\nbeta_solid_per_m3 = 8.47e28\ncutoff_m = 1.5e-9\n[capillarity]\ntarget_contact_angle_deg = 50.0");
     let (output, _) = run_binary(&text, "substrate");
-    assert_eq!(output.status.code(), Some(1));
+    // Bad input for this command: exit code 2, as for any scene error.
+    assert_eq!(output.status.code(), Some(2));
     assert!(
         String::from_utf8_lossy(&output.stderr).contains("substrate.kind"),
         "{}",
@@ -147,8 +148,8 @@ fn scene_with_a_substrate_is_refused_with_the_key() {
 #[test]
 fn shipped_scenes_parse_and_build() {
     for (file, l2) in [("ellipsoid-relaxation.toml", 0.0), ("oscillating-drop.toml", 0.05)] {
-        let scene = interface::scene::Scene::from_file(&scenes_dir().join(file)).unwrap();
-        let run = liquid_solver::scene::build_run(&scene).unwrap();
+        let plan = interface::scene::Plan::from_file(&scenes_dir().join(file)).unwrap();
+        let run = liquid_solver::build::LiquidBuild::from_plan(&plan).unwrap();
         assert_eq!(run.l2_perturbation, l2);
         assert_eq!(run.mesh.elements.len(), 4000, "{file}: mesh 1");
         // The mesh holds the nominal volume.

@@ -3,7 +3,7 @@
 //! time step against the operators' spectra, and the step guards.
 
 use fem::generators::{box_mesh, cube_sphere, ellipsoid};
-use liquid_solver::{InstabilityKind, LiquidConfig, LiquidError, LiquidSolver, TimeStepChoice, Vec3};
+use liquid_solver::{Cause, LiquidConfig, LiquidError, LiquidSolver, TimeStepChoice, Vec3};
 use nalgebra::{Rotation3, Unit};
 
 fn water(dt: Option<f64>) -> LiquidConfig {
@@ -35,23 +35,23 @@ fn rigid_translation_and_rotation_give_zero_internal_force() {
     s.positions_m = mesh.nodes.iter().map(|p| rot * p + shift).collect();
     s.velocities_m_per_s = s.positions_m.iter().map(|p| u + omega.cross(p)).collect();
     solver.restore(s).unwrap();
-    solver.evaluate().unwrap();
+    let e = solver.evaluate().unwrap();
     // Scale of a genuine force: kappa * 1e-6 strain on a face of ~1 nm^2, and the viscous stress
     // mu |omega| on the same face. Rigid motion must stay at round-off below both.
     let pressure_scale = 2.2e9 * 1e-6 * 1e-18;
     let viscous_scale = 0.6e-3 * omega.norm() * 1e-18;
-    let f = max_norm(solver.internal_forces());
+    let f = max_norm(e.internal_forces());
     assert!(
         f < 1e-6 * pressure_scale + 1e-9 * viscous_scale,
         "rigid motion internal force {f:e} N"
     );
     // The pressure stays exactly zero (J = 1 to round-off).
-    let p = solver.element_pressures().iter().map(|p| p.abs()).fold(0.0, f64::max);
+    let p = e.element_pressures().iter().map(|p| p.abs()).fold(0.0, f64::max);
     assert!(p < 1e-4, "pressure {p} Pa under rigid motion");
     // Capillary forces: no resultant and no moment, in any rigid placement.
-    let fs = solver.surface_forces();
+    let fs = e.surface_forces();
     let sum: Vec3 = fs.iter().sum();
-    let moment: Vec3 = solver.positions().iter().zip(fs).map(|(x, f)| x.cross(f)).sum();
+    let moment: Vec3 = e.positions().iter().zip(fs).map(|(x, f)| x.cross(f)).sum();
     let scale = max_norm(fs);
     assert!(sum.norm() < 1e-12 * scale, "capillary resultant {sum}");
     assert!(moment.norm() < 1e-12 * scale * 1e-8, "capillary moment {moment}");
@@ -68,20 +68,20 @@ fn uniform_dilation_gives_exact_pressure() {
         s.positions_m = mesh.nodes.iter().map(|p| p * scale).collect();
         s.velocities_m_per_s = vec![Vec3::zeros(); mesh.nodes.len()];
         solver.restore(s).unwrap();
-        solver.evaluate().unwrap();
+        let ev = solver.evaluate().unwrap();
         let want = -2.2e9 * (scale.powi(3)).ln();
-        for (e, (p, j)) in solver.element_pressures().iter().zip(solver.element_j()).enumerate() {
+        for (e, (p, j)) in ev.element_pressures().iter().zip(ev.element_j()).enumerate() {
             assert!((j - scale.powi(3)).abs() < 1e-14, "element {e}: J = {j}");
             assert!((p - want).abs() <= 1e-12 * want.abs() + 1e-4, "element {e}: p = {p}, want {want}");
         }
         // A uniform pressure in a free body: interior nodes are in equilibrium,
         // the boundary nodes carry p times their area vectors.
-        let surface: std::collections::BTreeSet<usize> = solver.surface_faces().iter().flat_map(|q| q.nodes).collect();
+        let surface: std::collections::BTreeSet<usize> = ev.surface_faces().iter().flat_map(|q| q.nodes).collect();
         let interior_max = (0..mesh.nodes.len())
             .filter(|n| !surface.contains(n))
-            .map(|n| solver.internal_forces()[n].norm())
+            .map(|n| ev.internal_forces()[n].norm())
             .fold(0.0, f64::max);
-        let boundary_max = surface.iter().map(|&n| solver.internal_forces()[n].norm()).fold(0.0, f64::max);
+        let boundary_max = surface.iter().map(|&n| ev.internal_forces()[n].norm()).fold(0.0, f64::max);
         assert!(
             interior_max < 1e-10 * boundary_max,
             "interior {interior_max:e} vs boundary {boundary_max:e}"
@@ -133,7 +133,7 @@ fn changing_the_step_keeps_momentum_and_matches_a_fixed_step() {
     let p0 = varying.linear_momentum();
     let l0 = varying.angular_momentum();
     for i in 0..200 {
-        varying.set_dt(if i % 2 == 0 { 0.6 * dt } else { 1.4 * dt }).unwrap();
+        varying.set_dt(if i % 2 == 0 { 0.6 * dt } else { 1.4 * dt });
         varying.step().unwrap();
     }
     let m = varying.total_mass_kg();
@@ -233,10 +233,10 @@ fn surface_tractions_lump_to_their_resultant() {
     let t0 = Vec3::new(1e5, 0.0, 0.0);
     solver.add_surface_tractions(&vec![t0; pts.len()]).unwrap();
     let total: Vec3 = solver.external_forces().iter().sum();
-    let area: f64 = pts.iter().map(|p| p.weight_m2).sum();
+    let area: f64 = pts.iter().map(|p| p.da).sum();
     assert!((total - t0 * area).norm() < 1e-12 * t0.norm() * area);
     solver.clear_external_forces();
-    let pressure: Vec<Vec3> = pts.iter().map(|p| -p.normal * 1e6).collect();
+    let pressure: Vec<Vec3> = pts.iter().map(|p| -p.n * 1e6).collect();
     solver.add_surface_tractions(&pressure).unwrap();
     let total: Vec3 = solver.external_forces().iter().sum();
     assert!(total.norm() < 1e-9 * 1e6 * area, "{total}");
@@ -281,8 +281,7 @@ fn spectra(mesh: &fem::HexMesh) -> (f64, f64, liquid_solver::StableTimeStep) {
             let mut s = viscous.checkpoint();
             s.velocities_m_per_s = u.to_vec();
             viscous.restore(s).unwrap();
-            viscous.evaluate().unwrap();
-            viscous.internal_forces().iter().map(|f| -f).collect()
+            viscous.evaluate().unwrap().internal_forces().iter().map(|f| -f).collect()
         },
         200,
     );
@@ -297,8 +296,7 @@ fn spectra(mesh: &fem::HexMesh) -> (f64, f64, liquid_solver::StableTimeStep) {
             let mut s = elastic.checkpoint();
             s.positions_m = x0.iter().zip(u).map(|(x, d)| x + d * eps).collect();
             elastic.restore(s).unwrap();
-            elastic.evaluate().unwrap();
-            elastic.internal_forces().iter().map(|f| -f / eps).collect()
+            elastic.evaluate().unwrap().internal_forces().iter().map(|f| -f / eps).collect()
         },
         200,
     );
@@ -379,7 +377,7 @@ fn inverted_element_is_named() {
     solver.restore(s).unwrap();
     let err = solver.step().unwrap_err();
     let LiquidError::Unstable(inst) = &err else { panic!("{err}") };
-    assert!(matches!(inst.kind, InstabilityKind::Inverted { .. }), "{err}");
+    assert!(matches!(inst.cause, Cause::Inverted { .. }), "{err}");
     assert!(mesh.elements[inst.element.unwrap()].contains(&conn[0]), "{err}");
     assert!(err.to_string().contains("inverted element"), "{err}");
 }

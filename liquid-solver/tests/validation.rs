@@ -12,9 +12,8 @@
 //!
 //! (meshes 2 and 3 take about 10 minutes each on one core).
 
-use interface::scene::Scene;
+use interface::scene::Plan;
 use liquid_solver::run::{run, RunOptions, RunReport};
-use liquid_solver::scene::build_run;
 use std::path::{Path, PathBuf};
 
 fn scenes_dir() -> PathBuf {
@@ -28,16 +27,14 @@ fn out_dir(name: &str) -> PathBuf {
 }
 
 fn run_scene_text(text: &str, name: &str) -> RunReport {
-    let scene = Scene::from_toml_str(text, name, &scenes_dir()).unwrap();
-    let plan = build_run(&scene).unwrap();
+    let mut plan = Plan::from_toml_str(text, name, &scenes_dir()).unwrap();
+    plan.output.vtk = false;
     let dir = out_dir(name);
     let report = run(
-        plan,
+        &plan,
         &RunOptions {
             out_dir: dir.clone(),
             progress: false,
-            end_time_s: None,
-            vtk: Some(false),
         },
     )
     .unwrap();

@@ -1,6 +1,7 @@
 //! The solver's own plain configuration, and the one adapter that builds it
-//! from a scene ([`SolidConfig::from_scene`]). Library users and tests can
-//! build a [`SolidConfig`] by hand; nothing else reads the scene.
+//! from a scene plan ([`SolidConfig::from_plan`]). Library users and tests can
+//! build a [`SolidConfig`] by hand; nothing else reads the scene, and the
+//! substrate mesh is built only by [`CylinderGeometry::mesh`].
 
 use crate::elastic::ElasticConfig;
 use crate::load::{LoadShape, SurfaceLoad};
@@ -9,7 +10,7 @@ use crate::rigid::MotionPath;
 use crate::surface::SurfaceParams;
 use crate::{SolidError, Vec3};
 use fem::HexMesh;
-use interface::scene::{Scene, SubstrateKind, TimeStep};
+use interface::scene::{Bodies, ElasticPlan, Plan, SubstratePlan, TimeStep};
 
 /// The substrate cylinder (an O-grid, axis z, top face at `top_z_m`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,6 +34,16 @@ impl CylinderGeometry {
             height_m: 4.5e-9,
             top_z_m: 0.0,
             divisions: [18, 9, 3],
+        }
+    }
+
+    /// The geometry of a scene's elastic substrate.
+    pub fn of(plan: &ElasticPlan) -> Self {
+        Self {
+            radius_m: plan.radius_m,
+            height_m: plan.height_m,
+            top_z_m: plan.top_z_m,
+            divisions: plan.divisions,
         }
     }
 
@@ -75,18 +86,6 @@ pub enum SubstrateConfig {
     None,
 }
 
-impl SubstrateConfig {
-    /// The scene's name of the kind.
-    pub fn kind(&self) -> SubstrateKind {
-        match self {
-            SubstrateConfig::Elastic { .. } => SubstrateKind::Elastic,
-            SubstrateConfig::RigidPlate { .. } => SubstrateKind::RigidPlate,
-            SubstrateConfig::RigidSphere { .. } => SubstrateKind::RigidSphere,
-            SubstrateConfig::None => SubstrateKind::None,
-        }
-    }
-}
-
 /// Everything a standalone solid run needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolidConfig {
@@ -109,82 +108,66 @@ pub struct SolidConfig {
 }
 
 impl SolidConfig {
-    /// Builds the configuration from a validated scene: the only place the
-    /// solid solver reads scene keys.
-    pub fn from_scene(scene: &Scene) -> Result<Self, SolidError> {
-        let s = &scene.substrate;
-        let missing = |key: &str| SolidError::config(key, "missing", "required for this substrate kind (see interface::scene)");
-        let substrate = match s.kind {
-            SubstrateKind::Elastic => {
-                let geometry = CylinderGeometry {
-                    radius_m: s.radius_m.ok_or_else(|| missing("substrate.radius_m"))?,
-                    height_m: s.height_m.ok_or_else(|| missing("substrate.height_m"))?,
-                    top_z_m: s.top_z_m,
-                    divisions: s.divisions.ok_or_else(|| missing("substrate.divisions"))?,
-                };
-                let material = SvkMaterial::from_youngs(
-                    s.density_kg_per_m3.ok_or_else(|| missing("substrate.density_kg_per_m3"))?,
-                    s.youngs_modulus_pa.ok_or_else(|| missing("substrate.youngs_modulus_pa"))?,
-                    s.poisson_ratio.ok_or_else(|| missing("substrate.poisson_ratio"))?,
-                )?;
-                let surface = SurfaceParams {
-                    gamma_s_n_per_m: s.gamma_s_n_per_m.unwrap_or(0.0),
-                    lambda_s_n_per_m: s.lambda_s_n_per_m.unwrap_or(0.0),
-                    mu_s_n_per_m: s.mu_s_n_per_m.unwrap_or(0.0),
-                };
-                let mut elastic = ElasticConfig::new(material, surface);
-                if s.roller_sides {
-                    elastic.roller_face_sets = vec!["side".into()];
-                }
-                elastic.damping_per_s = s.damping_per_s;
-                SubstrateConfig::Elastic { geometry, elastic }
-            }
-            SubstrateKind::RigidPlate => SubstrateConfig::RigidPlate { top_z_m: s.top_z_m },
-            SubstrateKind::RigidSphere => {
-                let c = s.center_m.ok_or_else(|| missing("substrate.center_m"))?;
-                let centre = Vec3::new(c[0], c[1], c[2]);
-                let mut knots: Vec<(f64, Vec3)> = s.path.iter().map(|r| (r[0], Vec3::new(r[1], r[2], r[3]))).collect();
-                if knots.first().is_none_or(|k| k.0 > 0.0) {
-                    knots.insert(0, (0.0, centre));
-                }
-                SubstrateConfig::RigidSphere {
-                    radius_m: s.radius_m.ok_or_else(|| missing("substrate.radius_m"))?,
-                    path: MotionPath::new(knots)?,
-                }
-            }
-            SubstrateKind::None => SubstrateConfig::None,
-        };
-        let load = match &s.load {
-            Some(l) => {
+    /// Builds the configuration from a scene plan: the only place the solid
+    /// solver reads scene values (already validated by the plan).
+    pub fn from_plan(plan: &Plan) -> Result<Self, SolidError> {
+        let (substrate, load) = match &plan.bodies {
+            Bodies::FreeLiquid { .. } => (SubstrateConfig::None, None),
+            Bodies::Wetting { substrate, .. } => (substrate_config(substrate)?, None),
+            Bodies::LoadedSubstrate { substrate, load } => {
                 let load = SurfaceLoad {
                     shape: LoadShape::Pressure {
-                        pressure_pa: l.pressure_pa,
-                        patch_radius_m: l.patch_radius_m,
+                        pressure_pa: load.pressure_pa,
+                        patch_radius_m: load.patch_radius_m,
                     },
-                    centre: Vec3::new(0.0, 0.0, s.top_z_m),
-                    ramp_s: l.ramp_s,
+                    centre: Vec3::new(0.0, 0.0, substrate.top_z_m),
+                    ramp_s: load.ramp_s,
                 };
                 load.validate()?;
-                Some(load)
+                (elastic(substrate)?, Some(load))
             }
-            None => None,
         };
-        let safety = scene.time.safety_factor;
-        if !(safety > 0.0 && safety <= 1.0) {
-            return Err(SolidError::config("time.safety_factor", safety, "0 < safety_factor <= 1"));
-        }
         Ok(Self {
-            name: scene.name.clone(),
+            name: plan.name.clone(),
             substrate,
             load,
-            dt_s: match scene.time.dt_s {
+            dt_s: match plan.time.dt_s {
                 TimeStep::Auto => None,
                 TimeStep::Fixed(dt) => Some(dt),
             },
-            safety_factor: safety,
-            end_time_s: scene.time.end_time_s,
-            output_every_s: scene.output.every_s,
-            vtk: scene.output.vtk,
+            safety_factor: plan.time.safety_factor,
+            end_time_s: plan.time.end_time_s,
+            output_every_s: plan.output.frames.interval_s(),
+            vtk: plan.output.vtk,
         })
     }
+}
+
+fn elastic(e: &ElasticPlan) -> Result<SubstrateConfig, SolidError> {
+    let material = SvkMaterial::from_youngs(e.density_kg_per_m3, e.youngs_modulus_pa, e.poisson_ratio)?;
+    let surface = SurfaceParams {
+        gamma_s_n_per_m: e.surface.gamma_s_n_per_m,
+        lambda_s_n_per_m: e.surface.lambda_s_n_per_m,
+        mu_s_n_per_m: e.surface.mu_s_n_per_m,
+    };
+    let mut elastic = ElasticConfig::new(material, surface);
+    if e.roller_sides {
+        elastic.roller_face_sets = vec!["side".into()];
+    }
+    elastic.damping_per_s = e.damping_per_s;
+    Ok(SubstrateConfig::Elastic {
+        geometry: CylinderGeometry::of(e),
+        elastic,
+    })
+}
+
+fn substrate_config(s: &SubstratePlan) -> Result<SubstrateConfig, SolidError> {
+    Ok(match s {
+        SubstratePlan::Elastic(e) => elastic(e)?,
+        SubstratePlan::RigidPlate { top_z_m } => SubstrateConfig::RigidPlate { top_z_m: *top_z_m },
+        SubstratePlan::RigidSphere(sp) => SubstrateConfig::RigidSphere {
+            radius_m: sp.radius_m,
+            path: MotionPath::new(sp.path.iter().map(|(t, p)| (*t, Vec3::from(*p))).collect())?,
+        },
+    })
 }

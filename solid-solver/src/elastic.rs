@@ -34,11 +34,11 @@
 //! is stable on the reference mesh. Use it times a safety factor.
 
 use crate::constraints::{self, NodeConstraint};
-use crate::error::{arr, InstabilityCause};
 use crate::material::{green_strain, SvkMaterial};
-use crate::surface::{InterfaceSurface, MembraneOut, MembraneQuad, SurfaceParams, SurfacePoint};
+use crate::surface::{InterfaceSurface, MembraneOut, MembraneQuad, SurfaceParams};
 use crate::{Mat3, SolidError, Vec3};
-use fem::HexMesh;
+use fem::{HexMesh, SurfacePoint};
+use interface::guard::{Cause, Instability};
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -323,14 +323,14 @@ impl ElasticSubstrate {
     pub fn new(mesh: HexMesh, cfg: ElasticConfig) -> Result<Self, SolidError> {
         mesh.check_orientation()?;
         if !(cfg.damping_per_s >= 0.0 && cfg.damping_per_s.is_finite()) {
-            return Err(SolidError::config(
+            return Err(SolidError::input(
                 "substrate.damping_per_s",
                 cfg.damping_per_s,
                 "0 or a positive rate in 1/s",
             ));
         }
         if !(cfg.runaway_speed_fraction > 0.0) {
-            return Err(SolidError::config(
+            return Err(SolidError::input(
                 "runaway_speed_fraction",
                 cfg.runaway_speed_fraction,
                 "a positive fraction of the wave speed",
@@ -580,13 +580,13 @@ impl ElasticSubstrate {
     }
 
     /// Sets external tractions per interface node (local numbering of
-    /// [`InterfaceSurface::nodes`], Pa); interpolated to the quadrature points.
+    /// `InterfaceSurface::local`, Pa); interpolated to the quadrature points.
     pub fn set_node_tractions(&mut self, t: &[Vec3]) -> Result<(), SolidError> {
-        if t.len() != self.interface.nodes.len() {
+        if t.len() != self.interface.local.nodes.len() {
             return Err(SolidError::Length {
                 what: "interface node tractions",
                 got: t.len(),
-                expected: self.interface.nodes.len(),
+                expected: self.interface.local.nodes.len(),
             });
         }
         let p = self.interface.nodal_to_points(t);
@@ -655,7 +655,7 @@ impl ElasticSubstrate {
     /// Bulk and membrane forces at `x` into the scratch buffer (the state is
     /// untouched until [`Self::commit_internal`]); returns (strain energy,
     /// surface energy) or the first failing element.
-    fn internal_forces(&mut self, x: &[Vec3]) -> Result<(f64, f64), (usize, InstabilityCause)> {
+    fn internal_forces(&mut self, x: &[Vec3]) -> Result<(f64, f64), (usize, Cause)> {
         let mesh = &self.mesh;
         let geom = &self.geom;
         let mat = self.cfg.material;
@@ -688,9 +688,11 @@ impl ElasticSubstrate {
                 return Err((
                     e,
                     if out.min_det.is_finite() {
-                        InstabilityCause::Inverted { det_f: out.min_det }
+                        Cause::Inverted {
+                            measure: format!("det F = {:e} <= 0", out.min_det),
+                        }
                     } else {
-                        InstabilityCause::NonFinite
+                        Cause::NonFinite { what: "position or force" }
                     },
                 ));
             }
@@ -703,7 +705,12 @@ impl ElasticSubstrate {
         for (k, out) in self.memb_buf.iter().enumerate() {
             let m = &self.membranes[k];
             if !(out.min_js > 0.0) {
-                return Err((m.element, InstabilityCause::Inverted { det_f: out.min_js }));
+                return Err((
+                    m.element,
+                    Cause::Inverted {
+                        measure: format!("surface area ratio J_s = {:e} <= 0", out.min_js),
+                    },
+                ));
             }
             for a in 0..4 {
                 f[m.nodes[a]] += out.f[a];
@@ -712,7 +719,7 @@ impl ElasticSubstrate {
         }
         if !(strain.is_finite() && surface.is_finite()) {
             let e = self.elem_buf.iter().position(|o| !o.energy.is_finite()).unwrap_or(0);
-            return Err((e, InstabilityCause::NonFinite));
+            return Err((e, Cause::NonFinite { what: "energy" }));
         }
         Ok((strain, surface))
     }
@@ -740,21 +747,23 @@ impl ElasticSubstrate {
         }
     }
 
-    fn unstable(&self, element: usize, cause: InstabilityCause, dt: f64) -> SolidError {
+    fn unstable(&self, element: usize, cause: Cause, dt: f64) -> SolidError {
         let centre: Vec3 = self.mesh.elements[element.min(self.mesh.n_elements() - 1)]
             .iter()
             .map(|&n| self.state.positions[n])
             .sum::<Vec3>()
             / 8.0;
-        SolidError::Unstable {
+        SolidError::Unstable(Box::new(Instability {
+            solver: "solid",
             step: self.state.step,
             time_s: self.state.time_s,
-            element,
-            position: arr(&centre),
             cause,
-            dt_s: dt,
+            element: Some(element),
+            node: None,
+            position_m: centre,
             stable_dt_s: self.stable.stable_s,
-        }
+            dt_s: dt,
+        }))
     }
 
     /// Advances one step of `dt` seconds (module docs). On an instability
@@ -763,7 +772,7 @@ impl ElasticSubstrate {
     /// element, position and the stable dt.
     pub fn step(&mut self, dt: f64) -> Result<StepInfo, SolidError> {
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(SolidError::config("time.dt_s", dt, "a positive time step in s"));
+            return Err(SolidError::input("time.dt_s", dt, "a positive time step in s"));
         }
         let n = self.mesh.n_nodes();
         let mut sc = std::mem::take(&mut self.scratch);
@@ -813,9 +822,11 @@ impl ElasticSubstrate {
         let limit = self.cfg.runaway_speed_fraction * self.cfg.material.dilatational_wave_speed();
         if !(vmax <= limit) {
             let cause = if vmax.is_nan() {
-                InstabilityCause::NonFinite
+                Cause::NonFinite {
+                    what: "position or velocity",
+                }
             } else {
-                InstabilityCause::Runaway {
+                Cause::RunawaySpeed {
                     speed_m_per_s: vmax,
                     limit_m_per_s: limit,
                 }

@@ -15,7 +15,7 @@
 //! * [`statics`]: a Newton solver and the tangent's inertia (stability
 //!   checks) on a skyline LDL^T factorisation.
 //! * [`config`]: the plain configuration and its adapter from a scene;
-//!   [`load`], [`output`] and [`run`]: standalone runs (`solid-solver run`).
+//!   [`load`] and [`run`]: standalone runs (`solid-solver run`).
 //!
 //! Units: SI throughout (m, s, kg, Pa, N/m, N, J).
 //!
@@ -47,7 +47,6 @@ pub mod elastic;
 pub mod error;
 pub mod load;
 pub mod material;
-pub mod output;
 pub mod participant;
 pub mod rigid;
 pub mod run;
@@ -57,11 +56,13 @@ pub mod surface;
 
 pub use config::{SolidConfig, SubstrateConfig};
 pub use elastic::{ElasticConfig, ElasticState, ElasticSubstrate, Energies, StableDt};
-pub use error::{InstabilityCause, SolidError};
+pub use error::SolidError;
+pub use fem::SurfacePoint;
+pub use interface::guard::{Cause, Instability};
 pub use material::SvkMaterial;
 pub use rigid::{MotionPath, RigidPlate, RigidSphere};
-pub use substrate::{Substrate, SubstrateCheckpoint, SubstrateSurface};
-pub use surface::{SurfaceParams, SurfacePoint};
+pub use substrate::{Adhesion, Substrate, SubstrateCheckpoint};
+pub use surface::SurfaceParams;
 
 /// A point or vector in 3-D, SI units of its field.
 pub type Vec3 = fem::Vec3;

@@ -6,8 +6,8 @@
 //! point (distance from the load axis through `centre`, along z), so the
 //! loaded area does not drift as the surface deforms.
 
-use crate::surface::SurfacePoint;
 use crate::{SolidError, Vec3};
+use fem::SurfacePoint;
 
 /// The spatial shape of a prescribed load.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,11 +50,7 @@ impl SurfaceLoad {
     /// Checks the values; errors name the scene key.
     pub fn validate(&self) -> Result<(), SolidError> {
         if !(self.ramp_s >= 0.0 && self.ramp_s.is_finite()) {
-            return Err(SolidError::config(
-                "substrate.load.ramp_s",
-                self.ramp_s,
-                "0 or a positive time in s",
-            ));
+            return Err(SolidError::input("substrate.load.ramp_s", self.ramp_s, "0 or a positive time in s"));
         }
         match self.shape {
             LoadShape::Pressure {
@@ -62,14 +58,14 @@ impl SurfaceLoad {
                 patch_radius_m,
             } => {
                 if !pressure_pa.is_finite() {
-                    return Err(SolidError::config(
+                    return Err(SolidError::input(
                         "substrate.load.pressure_pa",
                         pressure_pa,
                         "a finite pressure in Pa",
                     ));
                 }
                 if !(patch_radius_m > 0.0) {
-                    return Err(SolidError::config(
+                    return Err(SolidError::input(
                         "substrate.load.patch_radius_m",
                         patch_radius_m,
                         "a positive radius in m",
@@ -83,7 +79,7 @@ impl SurfaceLoad {
                 direction,
             } => {
                 if !line_force_n_per_m.is_finite() || !(radius_m > 0.0) || !(width_m > 0.0) || !(direction.norm() > 0.0) {
-                    return Err(SolidError::config(
+                    return Err(SolidError::input(
                         "load.ring",
                         format!("{line_force_n_per_m} N/m, r {radius_m} m, w {width_m} m"),
                         "finite force, positive radius and width, non-zero direction",

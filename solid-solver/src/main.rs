@@ -11,7 +11,7 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use interface::scene::Scene;
+use interface::scene::{Overrides, Plan};
 use solid_solver::run::{run, RunOptions};
 use solid_solver::{SolidConfig, SolidError, Substrate};
 use std::path::{Path, PathBuf};
@@ -37,9 +37,9 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
-        /// Worker threads (0: all cores).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
+        /// Worker threads (default: the scene's coupling.threads; 0 = all cores).
+        #[arg(long)]
+        threads: Option<usize>,
         /// No progress bar.
         #[arg(long)]
         no_progress: bool,
@@ -62,26 +62,29 @@ enum Command {
     },
 }
 
-fn load(path: &Path) -> Result<SolidConfig, SolidError> {
-    let scene = Scene::from_file(path)?;
-    SolidConfig::from_scene(&scene)
+fn load(path: &Path, overrides: &Overrides) -> Result<(Plan, SolidConfig), SolidError> {
+    let plan = Plan::from_file_with(path, overrides)?;
+    let cfg = SolidConfig::from_plan(&plan)?;
+    Ok((plan, cfg))
 }
 
 fn code_of(err: &anyhow::Error) -> u8 {
+    if err.chain().any(|c| c.downcast_ref::<interface::scene::SceneError>().is_some()) {
+        return 2;
+    }
     match err.downcast_ref::<SolidError>() {
         Some(e) if e.is_instability() => 3,
-        Some(SolidError::Scene(_) | SolidError::Config { .. } | SolidError::MissingSet { .. }) => 2,
+        Some(SolidError::Scene(_) | SolidError::Input { .. } | SolidError::MissingSet { .. }) => 2,
         _ => 1,
     }
 }
 
 fn main_inner(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        // Coupling (issue 5): serve the substrate participant.
         Command::Serve { run_id, scene } => {
-            let scene = Scene::from_file(&scene)?;
-            let mut p = solid_solver::participant::SolidParticipant::from_scene(&scene)?;
-            interface::ipc::serve(&mut p, &run_id, &Default::default())?;
+            let plan = Plan::from_file(&scene)?;
+            let mut p = solid_solver::participant::SolidParticipant::from_plan(&plan)?;
+            transport::ipc::serve(&mut p, &run_id, &Default::default())?;
             Ok(())
         }
         Command::Run {
@@ -91,23 +94,25 @@ fn main_inner(cli: Cli) -> anyhow::Result<()> {
             no_progress,
             end_time,
         } => {
-            let mut cfg = load(&scene)?;
-            if let Some(t) = end_time {
-                cfg.end_time_s = t;
-            }
+            let overrides = Overrides {
+                end_time_s: end_time,
+                threads,
+                ..Default::default()
+            };
+            let (plan, cfg) = load(&scene, &overrides)?;
             let summary = run(
                 &cfg,
                 &out,
                 &RunOptions {
                     progress: !no_progress,
-                    threads,
+                    threads: plan.coupling.threads,
                 },
             )?;
             println!("{}", serde_json::to_string_pretty(&summary).context("summary")?);
             Ok(())
         }
         Command::Info { scene } => {
-            let cfg = load(&scene)?;
+            let (_, cfg) = load(&scene, &Overrides::default())?;
             let sub = Substrate::build(&cfg.substrate)?;
             println!("substrate kind: {}", sub.kind());
             if let Some(e) = sub.as_elastic() {

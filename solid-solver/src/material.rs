@@ -29,21 +29,21 @@ impl SvkMaterial {
     /// lambda = E nu / ((1 + nu)(1 - 2 nu)), mu = E / (2 (1 + nu)).
     pub fn from_youngs(density_kg_per_m3: f64, youngs_modulus_pa: f64, poisson_ratio: f64) -> Result<Self, SolidError> {
         if !(density_kg_per_m3.is_finite() && density_kg_per_m3 > 0.0) {
-            return Err(SolidError::config(
+            return Err(SolidError::input(
                 "substrate.density_kg_per_m3",
                 density_kg_per_m3,
                 "a positive density in kg/m^3",
             ));
         }
         if !(youngs_modulus_pa.is_finite() && youngs_modulus_pa > 0.0) {
-            return Err(SolidError::config(
+            return Err(SolidError::input(
                 "substrate.youngs_modulus_pa",
                 youngs_modulus_pa,
                 "a positive modulus in Pa",
             ));
         }
         if !(poisson_ratio > -1.0 && poisson_ratio < 0.5) {
-            return Err(SolidError::config("substrate.poisson_ratio", poisson_ratio, "-1 < nu < 0.5"));
+            return Err(SolidError::input("substrate.poisson_ratio", poisson_ratio, "-1 < nu < 0.5"));
         }
         let (e, nu) = (youngs_modulus_pa, poisson_ratio);
         Ok(Self {

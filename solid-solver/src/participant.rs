@@ -1,6 +1,6 @@
-//! The substrate as a coupling [`Participant`] (design §4): elastic (its
-//! wetted top face is the interface mesh), rigid plate or rigid sphere (they
-//! send their pose), or none.
+//! The substrate as a coupling [`Participant`]: elastic (its wetted top face
+//! is the interface mesh), rigid plate or rigid sphere (they send their
+//! pose), or none.
 //!
 //! Each coupling step, with the partner frozen (unilateral traction
 //! approximation, seed eq. (3.32)): the elastic substrate evaluates the
@@ -16,12 +16,13 @@
 //! tractions, `force` the reaction force (N).
 
 use crate::config::SolidConfig;
-use crate::substrate::{Substrate, SubstrateCheckpoint, SubstrateSurface};
+use crate::substrate::{Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
 use interface::adhesion::LjParams;
-use interface::exchange::{Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
+use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
+use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
-use interface::scene::{Scene, SubstrateKind};
+use interface::scene::{Bodies, Plan};
 use std::sync::Arc;
 
 /// The substrate behind the coupling interface.
@@ -33,24 +34,22 @@ pub struct SolidParticipant {
     checkpoint: Option<(SubstrateCheckpoint, InterfaceState)>,
 }
 
-fn other(e: SolidError) -> ParticipantError {
+fn participant_error(e: SolidError) -> ParticipantError {
     match e {
-        SolidError::Unstable { .. } => ParticipantError::Unstable(e.to_string()),
+        SolidError::Unstable(_) => ParticipantError::Unstable(e.to_string()),
+        SolidError::Adhesion(_) => ParticipantError::Partner(e.to_string()),
         e => ParticipantError::Other(e.to_string()),
     }
 }
 
 impl SolidParticipant {
-    /// Builds the substrate of `scene` and its adhesion law (beta_k = solid, beta_l = liquid).
-    pub fn from_scene(scene: &Scene) -> Result<Self, SolidError> {
-        let cfg = SolidConfig::from_scene(scene)?;
+    /// Builds the substrate of a scene plan and its adhesion law (beta_k =
+    /// solid, beta_l = liquid; none without a substrate).
+    pub fn from_plan(plan: &Plan) -> Result<Self, SolidError> {
+        let cfg = SolidConfig::from_plan(plan)?;
         let sub = Substrate::build(&cfg.substrate)?;
-        let law = match &scene.adhesion {
-            Some(a) if scene.substrate.kind != SubstrateKind::None => Some(
-                LjParams::new(a.sigma_m, a.epsilon_j, a.beta_solid_per_m3, a.beta_liquid_per_m3)
-                    .and_then(|l| l.with_cutoff(a.cutoff_m).coarse_grained(a.coarse_graining_eta))
-                    .map_err(|e| SolidError::config("adhesion", e.to_string(), "a valid LJ law"))?,
-            ),
+        let law = match &plan.bodies {
+            Bodies::Wetting { adhesion, .. } => Some(adhesion.law(Role::Solid)),
             _ => None,
         };
         Ok(Self::new(sub, law))
@@ -58,70 +57,37 @@ impl SolidParticipant {
 
     /// Wraps a substrate; `law` is the adhesion law (None: no adhesion).
     pub fn new(sub: Substrate, law: Option<LjParams>) -> Self {
-        let faces: Arc<[Face]> = match sub.surface() {
-            SubstrateSurface::Mesh { faces, .. } => faces.into(),
-            _ => Vec::new().into(),
-        };
-        let mut p = Self {
+        let faces: Arc<[Face]> = sub.interface_faces().into();
+        let mut state = InterfaceState::none();
+        state.faces = faces.clone();
+        sub.write_state(&mut state);
+        Self {
             sub,
             law,
             faces,
-            state: InterfaceState::none(),
+            state,
             checkpoint: None,
-        };
-        p.gather();
-        p
+        }
     }
 
     /// The substrate.
     pub fn substrate(&self) -> &Substrate {
         &self.sub
     }
-
-    fn gather(&mut self) {
-        let t = self.sub.time_s();
-        match self.sub.surface() {
-            SubstrateSurface::Mesh { positions, velocities, .. } => {
-                let n = positions.len();
-                self.state.geometry = Geometry::Mesh;
-                self.state.faces = self.faces.clone();
-                self.state.positions = positions;
-                self.state.velocities = velocities;
-                self.state.tractions.resize(n, [0.0; 3]);
-            }
-            SubstrateSurface::Plate { point, normal } => {
-                let f = self.state.force;
-                self.state = InterfaceState::plate(t, point, normal, [0.0; 3]);
-                self.state.force = f;
-            }
-            SubstrateSurface::Sphere { centre, radius, velocity } => {
-                let f = self.state.force;
-                self.state = InterfaceState::sphere(t, centre, radius, velocity);
-                self.state.force = f;
-            }
-            SubstrateSurface::None => {
-                self.state = InterfaceState::none();
-            }
-        }
-        self.state.time = t;
-    }
 }
 
 impl Participant for SolidParticipant {
     fn describe(&self) -> InterfaceDescription {
-        let (geometry, name) = match self.sub.kind() {
-            SubstrateKind::Elastic => (
-                Geometry::Mesh,
-                format!("elastic substrate, {} interface nodes", self.state.node_count()),
-            ),
-            SubstrateKind::RigidPlate => (Geometry::Plate, "rigid plate".to_string()),
-            SubstrateKind::RigidSphere => (Geometry::Sphere, "rigid sphere".to_string()),
-            SubstrateKind::None => (Geometry::None, "no substrate".to_string()),
+        let name = match self.sub.geometry() {
+            Geometry::Mesh => format!("elastic substrate, {} interface nodes", self.state.node_count()),
+            Geometry::Plate => "rigid plate".to_string(),
+            Geometry::Sphere => "rigid sphere".to_string(),
+            Geometry::None => "no substrate".to_string(),
         };
         InterfaceDescription {
             role: Role::Solid,
             name,
-            geometry,
+            geometry: self.sub.geometry(),
             node_count: self.state.node_count(),
             faces: self.faces.clone(),
         }
@@ -136,41 +102,28 @@ impl Participant for SolidParticipant {
     }
 
     fn advance(&mut self, dt: f64, partner: &InterfaceState) -> Result<StepReport, ParticipantError> {
-        let mut node_t = None;
-        let mut force = [0.0; 3];
+        let mut force = Vec3::zeros();
         match (partner.mesh_parts(), &self.law) {
             (Some((pos, faces)), Some(law)) => {
-                let da: Option<Vec<f64>> = self.sub.as_elastic().map(|e| e.surface_points().iter().map(|p| p.da).collect());
-                let (t, f) = self
-                    .sub
-                    .adhesion_from_partner(law, pos, faces)
-                    .map_err(|e| ParticipantError::Partner(e.to_string()))?;
-                force = [f.x, f.y, f.z];
-                if let Some(da) = da {
-                    node_t = Some(interface::exchange::nodal_tractions(&self.faces, self.state.node_count(), &t, &da).0);
+                let a = self.sub.adhesion_from_partner(law, pos, faces).map_err(participant_error)?;
+                force = a.force;
+                if self.sub.geometry() == Geometry::Mesh {
+                    self.state.tractions = nodal_tractions(&self.faces, self.state.node_count(), &a.tractions, &a.points).0;
                 }
             }
             _ => {
                 if let Some(e) = self.sub.as_elastic_mut() {
-                    let n = e.surface_points().len();
-                    e.set_point_tractions(&vec![Vec3::zeros(); n]).map_err(other)?;
+                    let n = e.interface().n_points();
+                    e.set_point_tractions(&vec![Vec3::zeros(); n]).map_err(participant_error)?;
                 }
             }
         }
-        let stable = self.sub.stable_dt_s();
-        let n = if stable.is_finite() && stable > 0.0 && dt > stable {
-            (dt / stable).ceil() as u32
-        } else {
-            1
-        };
+        let n = substeps(dt, self.sub.stable_dt_s());
         for _ in 0..n {
-            self.sub.advance(dt / n as f64).map_err(other)?;
+            self.sub.advance(dt / n as f64).map_err(participant_error)?;
         }
         self.state.force = force;
-        self.gather();
-        if let Some(t) = node_t {
-            self.state.tractions = t;
-        }
+        self.sub.write_state(&mut self.state);
         Ok(StepReport { substeps: n })
     }
 

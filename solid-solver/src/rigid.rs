@@ -7,9 +7,9 @@
 //!
 //! R = - sum_q t(x_q) da_q.
 
-use crate::surface::{quad_shape, quad_shape_gradients, tangents, SurfacePoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{tractions, LjParams, Partner, Target};
+use fem::SurfacePoint;
+use interface::adhesion::{tractions, LjParams, Partner};
 
 /// A piecewise-linear path of (time, position), held at its last point and
 /// at its first point before it starts.
@@ -22,11 +22,11 @@ impl MotionPath {
     /// A path through `knots` (times in s strictly increasing, positions in m).
     pub fn new(knots: Vec<(f64, Vec3)>) -> Result<Self, SolidError> {
         if knots.is_empty() {
-            return Err(SolidError::config("substrate.path", "[]", "at least one (time, position) row"));
+            return Err(SolidError::input("substrate.path", "[]", "at least one (time, position) row"));
         }
         for (i, w) in knots.windows(2).enumerate() {
             if !(w[1].0 > w[0].0) {
-                return Err(SolidError::config(
+                return Err(SolidError::input(
                     &format!("substrate.path[{}][0]", i + 1),
                     w[1].0,
                     &format!("a time after {:e} s", w[0].0),
@@ -34,7 +34,7 @@ impl MotionPath {
             }
         }
         if knots.iter().any(|(t, p)| !t.is_finite() || !p.iter().all(|c| c.is_finite())) {
-            return Err(SolidError::config(
+            return Err(SolidError::input(
                 "substrate.path",
                 "a non-finite entry",
                 "finite times (s) and positions (m)",
@@ -96,49 +96,10 @@ impl MotionPath {
     }
 }
 
-/// Quadrature points (2x2 Gauss per quad) of a partner surface mesh given by
-/// node positions and faces; a face with a repeated last node is a triangle
-/// and is integrated as a degenerate quad (exact area).
-pub fn partner_points(positions: &[[f64; 3]], faces: &[[u32; 4]]) -> Vec<SurfacePoint> {
-    let rule = fem::quadrature::quad_2x2();
-    let mut out = Vec::with_capacity(4 * faces.len());
-    for f in faces {
-        let x = f.map(|i| {
-            let p = positions[i as usize];
-            Vec3::new(p[0], p[1], p[2])
-        });
-        for q in &rule {
-            let g = tangents(&quad_shape_gradients(q.xi), &x);
-            let c = g[0].cross(&g[1]);
-            let j = c.norm();
-            let n = quad_shape(q.xi);
-            let p: Vec3 = (0..4).map(|a| x[a] * n[a]).sum();
-            out.push(SurfacePoint {
-                x: p,
-                n: if j > 0.0 { c / j } else { Vec3::zeros() },
-                da: j * q.weight,
-            });
-        }
-    }
-    out
-}
-
-fn to_arr(v: &Vec3) -> [f64; 3] {
-    [v.x, v.y, v.z]
-}
-
-/// Closed-form tractions of a rigid partner at points, and the reaction.
+/// Closed-form tractions of a rigid partner at points, and the reaction
+/// -sum t da on the rigid body (a serial sum in point order: deterministic).
 fn closed_form(law: &LjParams, partner: &Partner, points: &[SurfacePoint]) -> Result<(Vec<Vec3>, Vec3), SolidError> {
-    let targets: Vec<Target> = points
-        .iter()
-        .map(|p| Target {
-            x: to_arr(&p.x),
-            n: to_arr(&p.n),
-        })
-        .collect();
-    let t = tractions(law, partner, &targets)?;
-    let t: Vec<Vec3> = t.iter().map(|v| Vec3::new(v[0], v[1], v[2])).collect();
-    // Serial sum in point order: deterministic.
+    let t = tractions(law, partner, points)?;
     let mut reaction = Vec3::zeros();
     for (ti, p) in t.iter().zip(points) {
         reaction -= ti * p.da;
@@ -186,8 +147,8 @@ impl RigidPlate {
         let (t, r) = closed_form(
             law,
             &Partner::Plate {
-                point: to_arr(&self.point),
-                normal: to_arr(&self.normal),
+                point: self.point,
+                normal: self.normal,
             },
             points,
         )?;
@@ -221,7 +182,7 @@ impl RigidSphere {
     /// A sphere of `radius_m` on `path`.
     pub fn new(radius_m: f64, path: MotionPath) -> Result<Self, SolidError> {
         if !(radius_m > 0.0 && radius_m.is_finite()) {
-            return Err(SolidError::config("substrate.radius_m", radius_m, "a positive sphere radius in m"));
+            return Err(SolidError::input("substrate.radius_m", radius_m, "a positive sphere radius in m"));
         }
         Ok(Self {
             radius_m,
@@ -258,7 +219,7 @@ impl RigidSphere {
         let (t, r) = closed_form(
             law,
             &Partner::Sphere {
-                centre: to_arr(&self.centre()),
+                centre: self.centre(),
                 radius: self.radius_m,
             },
             points,

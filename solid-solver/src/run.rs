@@ -20,12 +20,11 @@
 use crate::config::{SolidConfig, SubstrateConfig};
 use crate::elastic::{Energies, StableDt};
 use crate::load::LoadShape;
-use crate::output::{write_file, Csv};
 use crate::substrate::Substrate;
 use crate::{SolidError, Vec3};
-use fem::vtk::{frame_file_name, write_vtu, Field, PvdWriter, VtuFrame};
+use fem::vtk::{frame_file_name, Field, VtkSeries, VtuFrame};
+use run_output::{progress_bar, write_json, CsvSeries, OutputDir};
 use serde::Serialize;
-use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
@@ -123,58 +122,11 @@ fn zero_crossing(samples: &[(f64, f64)], t0: f64, t1: f64) -> Option<f64> {
     (b != 0.0).then(|| -a / b)
 }
 
-struct Progress {
-    on: bool,
-    last: Instant,
-    start: Instant,
-    next_log: f64,
-}
-
-impl Progress {
-    fn new(on: bool) -> Self {
-        Self {
-            on: on && std::io::stderr().is_terminal(),
-            last: Instant::now(),
-            start: Instant::now(),
-            next_log: 0.1,
-        }
-    }
-
-    fn update(&mut self, step: u64, total: u64, t: f64) {
-        let frac = step as f64 / total.max(1) as f64;
-        if self.on {
-            if self.last.elapsed().as_secs_f64() < 0.2 && step < total {
-                return;
-            }
-            self.last = Instant::now();
-            let el = self.start.elapsed().as_secs_f64();
-            let eta = if frac > 0.0 { el * (1.0 - frac) / frac } else { 0.0 };
-            let w = 30;
-            let filled = (frac * w as f64) as usize;
-            eprint!(
-                "\r[{}{}] {:5.1}% step {step}/{total} t = {t:.3e} s ETA {eta:.0} s   ",
-                "=".repeat(filled),
-                " ".repeat(w - filled),
-                100.0 * frac
-            );
-            if step >= total {
-                eprintln!();
-            }
-        } else if frac >= self.next_log {
-            tracing::info!("step {step}/{total} ({:.0} %), t = {t:.3e} s", 100.0 * frac);
-            self.next_log += 0.1;
-        }
-    }
-}
-
 /// Runs a configuration standalone and writes its outputs into `out`.
 /// An instability stops the run with [`SolidError::Unstable`] after the
 /// outputs so far are flushed.
 pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, SolidError> {
-    std::fs::create_dir_all(out).map_err(|source| SolidError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
+    let mut dir = OutputDir::claim(out)?;
     let mut sub = Substrate::build(&cfg.substrate)?;
     sub.set_threads(opts.threads);
     let stable = sub.as_elastic().map(|e| e.stable_dt());
@@ -186,7 +138,7 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
         },
     };
     if !(dt > 0.0 && dt.is_finite()) {
-        return Err(SolidError::config("time.dt_s", dt, "a positive time step in s"));
+        return Err(SolidError::input("time.dt_s", dt, "a positive time step in s"));
     }
     if let (Some(s), Some(_)) = (stable, cfg.dt_s) {
         if dt > s.stable_s {
@@ -222,15 +174,15 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
     }
     let top_centre = sub.as_elastic().and_then(|e| {
         let top = e.interface();
-        top.nodes.iter().copied().min_by(|&a, &b| {
+        top.local.nodes.iter().copied().min_by(|&a, &b| {
             let (pa, pb) = (e.mesh().nodes[a], e.mesh().nodes[b]);
             (pa.x * pa.x + pa.y * pa.y).total_cmp(&(pb.x * pb.x + pb.y * pb.y))
         })
     });
     let reference_points = sub.as_elastic().map(|e| e.reference_surface_points());
 
-    let mut csv = Csv::create(
-        &out.join(format!("{name}.csv")),
+    let mut csv = CsvSeries::create(
+        &dir.file(&format!("{name}.csv"))?,
         &[
             "time_s",
             "kinetic_j",
@@ -254,11 +206,11 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
     )?;
     let csv_every = (n_steps / 5000).max(1);
     let mut frames = if cfg.vtk && sub.as_elastic().is_some() {
-        Some(PvdWriter::create(out.join(format!("{name}.pvd")))?)
+        dir.file(&format!("{name}.pvd"))?;
+        Some(VtkSeries::create(out, name)?)
     } else {
         None
     };
-    let mut n_frames = 0usize;
     let frame_every = if cfg.output_every_s > 0.0 {
         ((cfg.output_every_s / dt).round() as u64).max(1)
     } else {
@@ -278,7 +230,7 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
     let mut max_drift = 0.0_f64;
     let mut scale = 0.0_f64;
 
-    let mut write_outputs = |sub: &Substrate, csv: &mut Csv, frames: &mut Option<PvdWriter>, frame: bool| -> Result<(), SolidError> {
+    let mut write_outputs = |sub: &Substrate, csv: &mut CsvSeries, frames: &mut Option<VtkSeries>, frame: bool| -> Result<(), SolidError> {
         let t = sub.time_s();
         let r = sub.reaction_force();
         let (en, load, umax, uc) = match sub.as_elastic() {
@@ -318,25 +270,23 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
             sc.y,
             sc.z,
         ])?;
-        if let (true, Some(pvd), Some(e)) = (frame, frames.as_mut(), sub.as_elastic()) {
-            let file = frame_file_name(name, n_frames);
+        if let (true, Some(series), Some(e)) = (frame, frames.as_mut(), sub.as_elastic()) {
+            dir.file(&frame_file_name(name, series.len()))?;
             let u = e.displacements();
             let fields = [
                 Field::vector("displacement_m", &u),
                 Field::vector("velocity_m_per_s", e.velocities()),
             ];
-            write_vtu(
-                pvd.dir().join(&file),
+            series.push(
+                t,
                 &VtuFrame::hexahedra(e.positions(), &e.mesh().elements).point_data(&fields).time(t),
             )?;
-            pvd.push(t, &file)?;
-            n_frames += 1;
         }
         Ok(())
     };
 
     write_outputs(&sub, &mut csv, &mut frames, true)?;
-    let mut progress = Progress::new(opts.progress);
+    let bar = progress_bar(opts.progress, n_steps);
     let t_start = Instant::now();
     let mut step_time = 0.0;
     let mut failure = None;
@@ -362,10 +312,13 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
         if k % csv_every == 0 || last || k % frame_every == 0 {
             write_outputs(&sub, &mut csv, &mut frames, last || k % frame_every == 0)?;
         }
-        progress.update(k, n_steps, sub.time_s());
+        if k % 64 == 0 || k == n_steps {
+            bar.set_position(k);
+            bar.set_message(format!("t = {:.3e} s", sub.time_s()));
+        }
     }
     let wall = t_start.elapsed().as_secs_f64();
-    csv.finish()?;
+    bar.finish_and_clear();
     if let Some(err) = failure {
         return Err(err);
     }
@@ -430,12 +383,9 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
             Substrate::RigidSphere(s) => Some(a3(&s.centre())),
             _ => None,
         },
-        frames: frames.as_ref().map(|p| p.entries().len()).unwrap_or(0),
+        frames: frames.as_ref().map(VtkSeries::len).unwrap_or(0),
     };
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| SolidError::Io {
-        path: out.join("summary.json"),
-        source: std::io::Error::other(e),
-    })?;
-    write_file(&out.join("summary.json"), &json)?;
+    let json = serde_json::to_value(&summary).expect("the summary serialises");
+    write_json(&dir.file("summary.json")?, &json)?;
     Ok(summary)
 }

@@ -5,18 +5,18 @@
 //! | operation | elastic | rigid plate | rigid sphere | none |
 //! |---|---|---|---|---|
 //! | [`Substrate::advance`] | one explicit step | clock only | follows its path | clock only |
-//! | [`Substrate::surface`] | interface mesh (nodes, faces) | plane | sphere | nothing |
+//! | [`Substrate::write_state`] | interface node positions, velocities | plane | sphere | nothing |
 //! | [`Substrate::adhesion_from_partner`] | tractions on its own surface from a partner mesh | closed form at the partner's points | closed form at the partner's points | none |
 //! | [`Substrate::reaction_force`] | support reaction at the fixed base and rollers | -sum of partner tractions | -sum of partner tractions | zero |
 //! | [`Substrate::checkpoint`] / [`Substrate::restore`] | the state, bitwise | pose and clock | pose and clock | clock |
 
 use crate::config::SubstrateConfig;
 use crate::elastic::{ElasticState, ElasticSubstrate};
-use crate::rigid::{partner_points, RigidPlate, RigidSphere};
-use crate::surface::SurfacePoint;
+use crate::rigid::{RigidPlate, RigidSphere};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{tractions, LjParams, Partner, Target};
-use interface::scene::SubstrateKind;
+use fem::SurfacePoint;
+use interface::adhesion::{tractions, LjParams, Partner};
+use interface::exchange::{Face, Geometry, InterfaceState};
 
 /// A substrate of any kind.
 #[derive(Clone, Debug)]
@@ -47,41 +47,17 @@ pub enum SubstrateCheckpoint {
     None(f64),
 }
 
-/// The substrate surface the partner sees, SI units.
+/// The adhesion a substrate evaluated against its partner for one step.
 #[derive(Clone, Debug, PartialEq)]
-pub enum SubstrateSurface {
-    /// A deformable mesh: interface node positions and velocities (local
-    /// numbering) and quads over them, outward normals.
-    Mesh {
-        /// Node positions, m.
-        positions: Vec<[f64; 3]>,
-        /// Node velocities, m/s.
-        velocities: Vec<[f64; 3]>,
-        /// Quads (local node indices), counter-clockwise seen from outside.
-        faces: Vec<[u32; 4]>,
-    },
-    /// A rigid plane.
-    Plate {
-        /// A point of the surface, m.
-        point: [f64; 3],
-        /// Outward unit normal.
-        normal: [f64; 3],
-    },
-    /// A rigid sphere.
-    Sphere {
-        /// Centre, m.
-        centre: [f64; 3],
-        /// Radius, m.
-        radius: f64,
-        /// Centre velocity, m/s.
-        velocity: [f64; 3],
-    },
-    /// No surface.
-    None,
-}
-
-fn arr(v: &Vec3) -> [f64; 3] {
-    [v.x, v.y, v.z]
+pub struct Adhesion {
+    /// Tractions, Pa: on this substrate's own surface points (elastic) or on
+    /// the partner's (rigid).
+    pub tractions: Vec<Vec3>,
+    /// The points the tractions act at (own or partner's, as above).
+    pub points: Vec<SurfacePoint>,
+    /// The total force on the substrate, N: sum t da (elastic), or the
+    /// reaction -sum t da of the partner's tractions (rigid).
+    pub force: Vec3,
 }
 
 impl Substrate {
@@ -97,13 +73,32 @@ impl Substrate {
         })
     }
 
-    /// The kind, as named in scenes.
-    pub fn kind(&self) -> SubstrateKind {
+    /// The kind, as named in scenes (`substrate.kind`).
+    pub fn kind(&self) -> &'static str {
         match self {
-            Substrate::Elastic(_) => SubstrateKind::Elastic,
-            Substrate::RigidPlate(_) => SubstrateKind::RigidPlate,
-            Substrate::RigidSphere(_) => SubstrateKind::RigidSphere,
-            Substrate::None { .. } => SubstrateKind::None,
+            Substrate::Elastic(_) => "elastic",
+            Substrate::RigidPlate(_) => "rigid-plate",
+            Substrate::RigidSphere(_) => "rigid-sphere",
+            Substrate::None { .. } => "none",
+        }
+    }
+
+    /// The kind of surface the partner sees.
+    pub fn geometry(&self) -> Geometry {
+        match self {
+            Substrate::Elastic(_) => Geometry::Mesh,
+            Substrate::RigidPlate(_) => Geometry::Plate,
+            Substrate::RigidSphere(_) => Geometry::Sphere,
+            Substrate::None { .. } => Geometry::None,
+        }
+    }
+
+    /// The interface faces over the interface nodes' local numbering
+    /// (elastic; empty for the others). Constant for the run.
+    pub fn interface_faces(&self) -> Vec<Face> {
+        match self {
+            Substrate::Elastic(e) => e.interface().local.faces.iter().map(|f| f.map(|n| n as u32)).collect(),
+            _ => Vec::new(),
         }
     }
 
@@ -161,27 +156,32 @@ impl Substrate {
         }
     }
 
-    /// The surface the partner sees at the current time.
-    pub fn surface(&self) -> SubstrateSurface {
+    /// Writes the surface the partner sees at the current time into
+    /// `state`, reusing its allocations: interface node positions and
+    /// velocities (elastic, local numbering of [`Self::interface_faces`]), the
+    /// pose of a rigid body, or nothing. Tractions and force are left alone.
+    pub fn write_state(&self, state: &mut InterfaceState) {
+        state.time = self.time_s();
+        state.geometry = self.geometry();
         match self {
             Substrate::Elastic(e) => {
-                let s = e.interface();
-                SubstrateSurface::Mesh {
-                    positions: s.nodes.iter().map(|&n| arr(&e.positions()[n])).collect(),
-                    velocities: s.nodes.iter().map(|&n| arr(&e.velocities()[n])).collect(),
-                    faces: s.faces_local.iter().map(|f| f.map(|i| i as u32)).collect(),
-                }
+                let nodes = &e.interface().local.nodes;
+                state.positions.clear();
+                state.positions.extend(nodes.iter().map(|&n| e.positions()[n]));
+                state.velocities.clear();
+                state.velocities.extend(nodes.iter().map(|&n| e.velocities()[n]));
+                state.tractions.resize(nodes.len(), Vec3::zeros());
             }
-            Substrate::RigidPlate(p) => SubstrateSurface::Plate {
-                point: arr(&p.point),
-                normal: arr(&p.normal),
-            },
-            Substrate::RigidSphere(s) => SubstrateSurface::Sphere {
-                centre: arr(&s.centre()),
-                radius: s.radius_m,
-                velocity: arr(&s.velocity()),
-            },
-            Substrate::None { .. } => SubstrateSurface::None,
+            Substrate::RigidPlate(p) => {
+                state.rigid.point = p.point;
+                state.rigid.normal = p.normal;
+            }
+            Substrate::RigidSphere(s) => {
+                state.rigid.point = s.centre();
+                state.rigid.radius = s.radius_m;
+                state.rigid.velocity = s.velocity();
+            }
+            Substrate::None { .. } => {}
         }
     }
 
@@ -189,52 +189,52 @@ impl Substrate {
     /// and quads), frozen over the coming step (unilateral approximation,
     /// seed (3.30)-(3.32)).
     ///
-    /// * Elastic: the traction (2.15)-(2.16) from the partner on this
-    ///   substrate's own surface points, applied from the next step on;
-    ///   `law` must have k = solid, l = liquid. Returns the tractions at its
-    ///   points and the total force on the substrate, N.
+    /// * Elastic: the traction (2.15)-(2.16) from the partner at this
+    ///   substrate's own surface points, applied from the next step on; `law`
+    ///   has k = solid, l = liquid.
     /// * Rigid: the closed forms at the partner's quadrature points (2x2
-    ///   Gauss per face); `law` must have k = liquid, l = solid. Returns the
-    ///   tractions on the partner's points and the reaction on the rigid body.
-    /// * None: no tractions, zero force.
-    pub fn adhesion_from_partner(
-        &mut self,
-        law: &LjParams,
-        positions: &[[f64; 3]],
-        faces: &[[u32; 4]],
-    ) -> Result<(Vec<Vec3>, Vec3), SolidError> {
+    ///   Gauss per face); `law` has k = liquid, l = solid; the force is the
+    ///   reaction on the rigid body.
+    /// * None: nothing.
+    pub fn adhesion_from_partner(&mut self, law: &LjParams, positions: &[Vec3], faces: &[Face]) -> Result<Adhesion, SolidError> {
         match self {
             Substrate::Elastic(e) => {
-                let pts = e.surface_points();
-                let targets: Vec<Target> = pts
-                    .iter()
-                    .map(|p| Target {
-                        x: arr(&p.x),
-                        n: arr(&p.n),
-                    })
-                    .collect();
-                let t: Vec<Vec3> = tractions(law, &Partner::Mesh { positions, faces }, &targets)?
-                    .iter()
-                    .map(|v| Vec3::new(v[0], v[1], v[2]))
-                    .collect();
+                let points = e.surface_points();
+                let t = tractions(law, &Partner::Mesh { positions, faces }, &points)?;
                 e.set_point_tractions(&t)?;
                 let mut force = Vec3::zeros();
-                for (ti, p) in t.iter().zip(&pts) {
+                for (ti, p) in t.iter().zip(&points) {
                     force += ti * p.da;
                 }
-                Ok((t, force))
+                Ok(Adhesion {
+                    tractions: t,
+                    points,
+                    force,
+                })
             }
             Substrate::RigidPlate(p) => {
-                let pts = partner_points(positions, faces);
-                let t = p.tractions_on_partner(law, &pts)?;
-                Ok((t, p.reaction_force()))
+                let points = fem::surface::gauss_points(positions, faces);
+                let t = p.tractions_on_partner(law, &points)?;
+                Ok(Adhesion {
+                    tractions: t,
+                    points,
+                    force: p.reaction_force(),
+                })
             }
             Substrate::RigidSphere(s) => {
-                let pts = partner_points(positions, faces);
-                let t = s.tractions_on_partner(law, &pts)?;
-                Ok((t, s.reaction_force()))
+                let points = fem::surface::gauss_points(positions, faces);
+                let t = s.tractions_on_partner(law, &points)?;
+                Ok(Adhesion {
+                    tractions: t,
+                    points,
+                    force: s.reaction_force(),
+                })
             }
-            Substrate::None { .. } => Ok((Vec::new(), Vec3::zeros())),
+            Substrate::None { .. } => Ok(Adhesion {
+                tractions: Vec::new(),
+                points: Vec::new(),
+                force: Vec3::zeros(),
+            }),
         }
     }
 

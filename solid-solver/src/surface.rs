@@ -64,7 +64,9 @@
 //! for copper (confirmed numerically: 0.459 nm): refining the copper
 //! surface mesh below about 0.46 nm makes it unstable, as the continuum is.
 
-use crate::{Mat3, Vec3};
+use crate::Vec3;
+use fem::quad4::{tangents, DN_GAUSS, N_GAUSS};
+use fem::{SurfaceMesh, SurfacePoint};
 
 /// Surface parameters of the solid's wetted face (seed eq. (3.17)-(3.18)).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -98,38 +100,6 @@ impl SurfaceParams {
     pub fn uniaxial_stiffness_n_per_m(&self) -> f64 {
         self.lambda_s_n_per_m + 2.0 * self.mu_s_n_per_m
     }
-}
-
-/// Reference coordinates of the bilinear quad's nodes, counter-clockwise.
-pub const QUAD_XI: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
-
-/// Bilinear shape functions N_a(xi, eta) of a quad.
-#[inline]
-pub fn quad_shape(xi: [f64; 2]) -> [f64; 4] {
-    QUAD_XI.map(|r| 0.25 * (1.0 + r[0] * xi[0]) * (1.0 + r[1] * xi[1]))
-}
-
-/// Reference derivatives dN_a/dxi_alpha of the bilinear quad, indexed `[alpha][a]`.
-#[inline]
-pub fn quad_shape_gradients(xi: [f64; 2]) -> [[f64; 4]; 2] {
-    let mut d = [[0.0; 4]; 2];
-    for (a, r) in QUAD_XI.iter().enumerate() {
-        d[0][a] = 0.25 * r[0] * (1.0 + r[1] * xi[1]);
-        d[1][a] = 0.25 * (1.0 + r[0] * xi[0]) * r[1];
-    }
-    d
-}
-
-/// Covariant tangents g_alpha = sum_a dN_a/dxi_alpha x_a.
-#[inline]
-pub(crate) fn tangents(dn: &[[f64; 4]; 2], x: &[Vec3; 4]) -> [Vec3; 2] {
-    let mut g = [Vec3::zeros(); 2];
-    for al in 0..2 {
-        for a in 0..4 {
-            g[al] += x[a] * dn[al][a];
-        }
-    }
-    g
 }
 
 /// One Gauss point of a membrane quad, with its reference geometry.
@@ -192,9 +162,8 @@ impl MembraneQuad {
     /// Precomputes the reference geometry of a quad with nodes `nodes` at
     /// reference positions `x0`.
     pub fn new(nodes: [usize; 4], element: usize, x0: &[Vec3; 4]) -> Self {
-        let rule = fem::quadrature::quad_2x2();
-        let gp = rule.map(|q| {
-            let dn = quad_shape_gradients(q.xi);
+        // The 2x2 Gauss rule (weights 1).
+        let gp = DN_GAUSS.map(|dn| {
             let g0 = metric(&tangents(&dn, x0));
             let (g0inv, det_g0) = inv2(g0);
             MembraneGp {
@@ -202,7 +171,7 @@ impl MembraneQuad {
                 g0,
                 g0inv,
                 det_g0,
-                da0: q.weight * det_g0.sqrt(),
+                da0: det_g0.sqrt(),
             }
         });
         Self { nodes, element, gp }
@@ -284,55 +253,24 @@ impl MembraneQuad {
     }
 }
 
-/// Current position, outward unit normal and area weight of one surface
-/// quadrature point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfacePoint {
-    /// Position, m.
-    pub x: Vec3,
-    /// Outward unit normal.
-    pub n: Vec3,
-    /// Current area represented by the point (Gauss weight times the area Jacobian), m².
-    pub da: f64,
-}
-
 /// The interface surface (the face set that receives external tractions):
-/// its quads, its nodes in a local numbering and its 2x2 Gauss points.
+/// its quads over the mesh nodes, and the same surface in a local node
+/// numbering ([`SurfaceMesh`], what the partner sees). Tractions live at the
+/// 2x2 Gauss points of the quads, face-major ([`fem::surface::gauss_points`]).
 #[derive(Clone, Debug)]
 pub struct InterfaceSurface {
     /// Quads as global node indices.
     pub quads: Vec<[usize; 4]>,
-    /// Global node index of each local interface node (sorted ascending).
-    pub nodes: Vec<usize>,
-    /// Quads in the local node numbering.
-    pub faces_local: Vec<[usize; 4]>,
-    /// Shape values N_a at the 4 Gauss points (quad_2x2 order).
-    shape: [[f64; 4]; 4],
-    /// Shape gradients at the 4 Gauss points.
-    grads: [[[f64; 4]; 2]; 4],
-    /// Gauss weights.
-    weights: [f64; 4],
+    /// The local numbering: global node of each local node (ascending) and
+    /// the quads over the local nodes.
+    pub local: SurfaceMesh,
 }
 
 impl InterfaceSurface {
     /// The surface over the given quads (global node indices).
     pub fn new(quads: Vec<[usize; 4]>) -> Self {
-        let mut nodes: Vec<usize> = quads.iter().flatten().copied().collect();
-        nodes.sort_unstable();
-        nodes.dedup();
-        let faces_local = quads
-            .iter()
-            .map(|q| q.map(|n| nodes.binary_search(&n).expect("node is in the list")))
-            .collect();
-        let rule = fem::quadrature::quad_2x2();
-        Self {
-            quads,
-            nodes,
-            faces_local,
-            shape: rule.map(|q| quad_shape(q.xi)),
-            grads: rule.map(|q| quad_shape_gradients(q.xi)),
-            weights: rule.map(|q| q.weight),
-        }
+        let local = SurfaceMesh::from_corner_faces(&quads);
+        Self { quads, local }
     }
 
     /// Number of quadrature points (4 per quad).
@@ -340,88 +278,27 @@ impl InterfaceSurface {
         4 * self.quads.len()
     }
 
-    /// Shape values N_a at Gauss point `q` (0..4) of every quad.
-    pub fn shape_at(&self, q: usize) -> [f64; 4] {
-        self.shape[q]
-    }
-
     /// Quadrature points at positions `x` (all mesh nodes), quad-major.
     pub fn points(&self, x: &[Vec3]) -> Vec<SurfacePoint> {
-        let mut out = Vec::with_capacity(self.n_points());
-        for quad in &self.quads {
-            let xq = quad.map(|n| x[n]);
-            for q in 0..4 {
-                let g = tangents(&self.grads[q], &xq);
-                let c = g[0].cross(&g[1]);
-                let j = c.norm();
-                let p: Vec3 = (0..4).map(|a| xq[a] * self.shape[q][a]).sum();
-                out.push(SurfacePoint {
-                    x: p,
-                    n: c / j,
-                    da: j * self.weights[q],
-                });
-            }
-        }
-        out
+        fem::surface::gauss_points(x, &self.quads)
     }
 
     /// Adds the consistent nodal forces sum_q N_a t_q da_q of point tractions
     /// `t` (Pa, per current area, quad-major) at positions `x` into `f`.
     pub fn add_traction_forces(&self, x: &[Vec3], t: &[Vec3], f: &mut [Vec3]) {
-        for (k, quad) in self.quads.iter().enumerate() {
-            let xq = quad.map(|n| x[n]);
-            for q in 0..4 {
-                let tq = t[4 * k + q];
-                if tq == Vec3::zeros() {
-                    continue;
-                }
-                let g = tangents(&self.grads[q], &xq);
-                let da = g[0].cross(&g[1]).norm() * self.weights[q];
-                for a in 0..4 {
-                    f[quad[a]] += tq * (self.shape[q][a] * da);
-                }
-            }
-        }
+        fem::surface::add_traction_forces(x, &self.quads, t, f);
     }
 
     /// Interpolates per-node tractions (local numbering) to the quadrature points.
     pub fn nodal_to_points(&self, t_nodes: &[Vec3]) -> Vec<Vec3> {
         let mut out = Vec::with_capacity(self.n_points());
-        for face in &self.faces_local {
-            for q in 0..4 {
-                out.push((0..4).map(|a| t_nodes[face[a]] * self.shape[q][a]).sum());
+        for face in &self.local.faces {
+            for n in &N_GAUSS {
+                out.push(fem::quad4::interpolate(n, &face.map(|a| t_nodes[a])));
             }
         }
         out
     }
-
-    /// Lumps point values to the nodes as area-weighted averages
-    /// (sum_q N_a t_q da_q / sum_q N_a da_q), local numbering.
-    pub fn points_to_nodal(&self, x: &[Vec3], t: &[Vec3]) -> Vec<Vec3> {
-        let pts = self.points(x);
-        let mut num = vec![Vec3::zeros(); self.nodes.len()];
-        let mut den = vec![0.0; self.nodes.len()];
-        for (k, face) in self.faces_local.iter().enumerate() {
-            for q in 0..4 {
-                let p = &pts[4 * k + q];
-                for a in 0..4 {
-                    let w = self.shape[q][a] * p.da;
-                    num[face[a]] += t[4 * k + q] * w;
-                    den[face[a]] += w;
-                }
-            }
-        }
-        num.iter()
-            .zip(&den)
-            .map(|(n, d)| if *d > 0.0 { n / *d } else { Vec3::zeros() })
-            .collect()
-    }
-}
-
-/// Symmetric part of a 3x3 matrix (helper for callers of surface stresses).
-#[allow(dead_code)]
-pub(crate) fn sym(m: &Mat3) -> Mat3 {
-    (m + m.transpose()) * 0.5
 }
 
 #[cfg(test)]
@@ -519,6 +396,14 @@ mod tests {
         let fx_top = -(out.f[2].x + out.f[3].x);
         let want = (p.mu_s_n_per_m - p.gamma_s_n_per_m) * eps + p.gamma_s_n_per_m * eps;
         assert!((fx_top - want).abs() < 1e-10, "{fx_top} vs {want}");
+    }
+
+    #[test]
+    fn nodal_tractions_interpolate_to_the_points() {
+        let s = InterfaceSurface::new(vec![[10, 11, 12, 13]]);
+        assert_eq!(s.local.nodes, vec![10, 11, 12, 13]);
+        let t = vec![Vec3::new(1.0, 0.0, 0.0); 4];
+        assert!(s.nodal_to_points(&t).iter().all(|p| (p - t[0]).norm() < 1e-15));
     }
 
     #[test]

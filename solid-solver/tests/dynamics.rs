@@ -139,7 +139,7 @@ fn too_large_a_step_stops_with_step_element_and_stable_dt() {
     assert!(err.is_instability());
     assert!(matches!(err, SolidError::Unstable { .. }));
     assert!(
-        msg.contains("step") && msg.contains("element") && msg.contains("stable dt") && msg.contains(&format!("{stable:e}")),
+        msg.contains("step") && msg.contains("element") && msg.contains("stable dt") && msg.contains(&format!("{stable:.3e}")),
         "{msg}"
     );
 }

@@ -3,11 +3,13 @@
 //! and one interface over every kind.
 
 use interface::adhesion::{plate_normal_traction_truncated, sphere_stress_truncated, LjParams};
-use interface::scene::{Scene, SubstrateKind};
-use solid_solver::rigid::partner_points;
-use solid_solver::substrate::SubstrateSurface;
+use interface::exchange::{Geometry, InterfaceState};
+use interface::participant::Participant;
+use interface::scene::Plan;
+use solid_solver::participant::SolidParticipant;
 use solid_solver::{SolidConfig, Substrate, SurfacePoint, Vec3};
 use std::path::Path;
+use std::sync::Arc;
 
 const NM: f64 = 1e-9;
 
@@ -17,15 +19,15 @@ fn law_liquid_on_solid() -> LjParams {
 
 /// A flat square quad grid at height z, normals pointing down (-z), as a
 /// liquid's bottom surface: (positions, faces).
-fn flat_partner(half: f64, n: usize, z: f64) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
+fn flat_partner(half: f64, n: usize, z: f64) -> (Vec<Vec3>, Vec<[u32; 4]>) {
     let mut pos = Vec::new();
     for j in 0..=n {
         for i in 0..=n {
-            pos.push([
+            pos.push(Vec3::new(
                 -half + 2.0 * half * i as f64 / n as f64,
                 -half + 2.0 * half * j as f64 / n as f64,
                 z,
-            ]);
+            ));
         }
     }
     let id = |i: usize, j: usize| (i + (n + 1) * j) as u32;
@@ -75,7 +77,7 @@ fn rigid_plate_gives_the_closed_form_at_arbitrary_points_and_the_reaction() {
     // A flat liquid bottom at the equilibrium-ish gap: the reaction on the
     // plate is the pressure times the area, along -n.
     let (pos, faces) = flat_partner(5.0 * NM, 10, 0.5 * NM + 0.25 * NM);
-    let (_, r) = plate.adhesion_from_partner(&law, &pos, &faces).unwrap();
+    let r = plate.adhesion_from_partner(&law, &pos, &faces).unwrap().force;
     let p = plate_normal_traction_truncated(&law, 0.25 * NM);
     let want = -p * 100.0 * NM * NM;
     assert!(
@@ -87,24 +89,24 @@ fn rigid_plate_gives_the_closed_form_at_arbitrary_points_and_the_reaction() {
 #[test]
 fn rigid_sphere_follows_its_path_and_gives_the_closed_form() {
     let law = law_liquid_on_solid();
-    let scene = Scene::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/capillary-tip.toml")).unwrap();
-    let cfg = SolidConfig::from_scene(&scene).unwrap();
+    let plan = Plan::from_file(&scenes().join("capillary-tip.toml")).unwrap();
+    let cfg = SolidConfig::from_plan(&plan).unwrap();
     let mut s = Substrate::build(&cfg.substrate).unwrap();
-    assert_eq!(s.kind(), SubstrateKind::RigidSphere);
+    assert_eq!(s.kind(), "rigid-sphere");
     let Substrate::RigidSphere(sphere) = &s else { unreachable!() };
     let (r, c0) = (sphere.radius_m, sphere.centre());
     // 0.0125 ns into the push: 2.5 nm down, moving down at 200 m/s.
     for _ in 0..125 {
         s.advance(1e-13).unwrap();
     }
-    let SubstrateSurface::Sphere { centre, radius, velocity } = s.surface() else {
-        panic!("not a sphere")
-    };
-    assert_eq!(radius, r);
-    assert!((centre[2] - (c0.z - 2.5 * NM)).abs() < 1e-18, "{centre:?}");
-    assert!((velocity[2] + 200.0).abs() < 1e-9);
+    let mut state = InterfaceState::none();
+    s.write_state(&mut state);
+    assert_eq!(state.geometry, Geometry::Sphere);
+    assert_eq!(state.rigid.radius, r);
+    let c = state.rigid.point;
+    assert!((c.z - (c0.z - 2.5 * NM)).abs() < 1e-18, "{c:?}");
+    assert!((state.rigid.velocity.z + 200.0).abs() < 1e-9);
     // Closed form at arbitrary points outside the sphere.
-    let c = Vec3::new(centre[0], centre[1], centre[2]);
     let pts: Vec<SurfacePoint> = (0..40)
         .map(|k| {
             let k = k as f64;
@@ -131,10 +133,8 @@ fn rigid_sphere_follows_its_path_and_gives_the_closed_form() {
     for _ in 0..500 {
         s.advance(1e-13).unwrap();
     }
-    let SubstrateSurface::Sphere { centre, velocity, .. } = s.surface() else {
-        panic!()
-    };
-    assert!((centre[2] - c0.z).abs() < 1e-18 && velocity == [0.0; 3]);
+    s.write_state(&mut state);
+    assert!((state.rigid.point.z - c0.z).abs() < 1e-18 && state.rigid.velocity == Vec3::zeros());
 }
 
 #[test]
@@ -144,12 +144,13 @@ fn elastic_substrate_feels_the_partner_mesh_like_a_plate() {
     // closed form with k = solid, l = liquid.
     let mut law = law_liquid_on_solid();
     std::mem::swap(&mut law.beta_k_per_m3, &mut law.beta_l_per_m3);
-    let scene = Scene::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/droplet-spreading.toml")).unwrap();
-    let cfg = SolidConfig::from_scene(&scene).unwrap();
+    let plan = Plan::from_file(&scenes().join("droplet-spreading.toml")).unwrap();
+    let cfg = SolidConfig::from_plan(&plan).unwrap();
     let mut s = Substrate::build(&cfg.substrate).unwrap();
     let gap = 0.3 * NM;
     let (pos, faces) = flat_partner(25.0 * NM, 60, gap);
-    let (t, force) = s.adhesion_from_partner(&law, &pos, &faces).unwrap();
+    let a = s.adhesion_from_partner(&law, &pos, &faces).unwrap();
+    let (t, force) = (a.tractions, a.force);
     let want = plate_normal_traction_truncated(&law, gap);
     let e = s.as_elastic().unwrap();
     let pts = e.surface_points();
@@ -168,40 +169,65 @@ fn elastic_substrate_feels_the_partner_mesh_like_a_plate() {
     assert!((f - force).norm() < 1e-9 * force.norm());
 }
 
+fn scenes() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes")
+}
+
+/// Each kind behind the participant interface, against the same flat liquid
+/// bottom 0.3 nm above the substrate's top: the geometry it describes, the
+/// adhesion force it reports against the plate law's (exact for the rigid
+/// plate; within 2 % for the elastic cylinder, whose own 2x2 Gauss rule
+/// meets the partner's rim), and a checkpoint that repeats a step bitwise.
 #[test]
 fn every_kind_behind_one_interface() {
-    let law = law_liquid_on_solid();
-    let (pos, faces) = flat_partner(4.0 * NM, 8, 0.3 * NM);
-    let pts = partner_points(&pos, &faces);
-    assert_eq!(pts.len(), 4 * 64);
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
-    for file in ["droplet-spreading.toml", "capillary-tip.toml"] {
-        let scene = Scene::from_file(&dir.join(file)).unwrap();
-        let mut kinds = vec![scene.clone()];
-        // The same scene on a rigid plate: the kind key and the keys that only
-        // the other kind may carry (the scene schema rejects those).
-        let mut plate = scene.clone();
-        plate.substrate = interface::scene::SubstrateScene {
-            kind: SubstrateKind::RigidPlate,
-            top_z_m: scene.substrate.top_z_m,
-            ..Default::default()
-        };
-        kinds.push(plate);
-        for sc in kinds {
-            let cfg = SolidConfig::from_scene(&sc).unwrap();
-            let mut s = Substrate::build(&cfg.substrate).unwrap();
-            assert_eq!(s.kind(), sc.substrate.kind);
-            let dt = s.stable_dt_s().min(1e-14);
-            let cp = s.checkpoint();
-            s.advance(dt).unwrap();
-            let t1 = s.time_s();
-            s.restore(&cp);
-            assert_eq!(s.time_s(), 0.0);
-            s.advance(dt).unwrap();
-            assert_eq!(s.time_s(), t1);
-            let _ = s.surface();
-            let _ = s.reaction_force();
+    let gap = 0.3 * NM;
+    let (pos, faces) = flat_partner(4.0 * NM, 8, gap);
+    let area: f64 = fem::surface::gauss_points(&pos, &faces).iter().map(|p| p.da).sum();
+    assert!((area / (64.0 * NM * NM) - 1.0).abs() < 1e-12);
+    let partner = InterfaceState::mesh(0.0, Arc::from(faces), pos.clone(), vec![Vec3::zeros(); pos.len()]);
+    // The plate law's pull on the liquid bottom: p(a) A along +z (p < 0 here: attraction).
+    let liquid_law = LjParams::WATER_COPPER.with_cutoff(1.5 * NM);
+    let pull = plate_normal_traction_truncated(&liquid_law, gap) * area;
+    assert!(pull < 0.0);
+    let spreading = std::fs::read_to_string(scenes().join("droplet-spreading.toml")).unwrap();
+    let plate = spreading.replace("kind = \"elastic\"", "kind = \"rigid-plate\"");
+    let tip = std::fs::read_to_string(scenes().join("capillary-tip.toml")).unwrap();
+    for (text, geometry, tolerance) in [
+        (&spreading, Geometry::Mesh, 2e-2),
+        (&plate, Geometry::Plate, 1e-12),
+        (&tip, Geometry::Sphere, f64::NAN),
+    ] {
+        let plan = Plan::from_toml_str(text, "test", &scenes()).unwrap();
+        let mut p = SolidParticipant::from_plan(&plan).unwrap();
+        let d = p.describe();
+        assert_eq!(d.geometry, geometry);
+        assert_eq!(p.state().geometry, geometry);
+        if geometry == Geometry::Mesh {
+            // The copper top: 19 x 19 inner nodes plus 4 x 18 x 9 O-grid nodes, at z = 0.
+            assert_eq!(d.node_count, 361 + 648);
+            assert!(p.state().positions.iter().all(|x| x.z == 0.0));
         }
+        p.save_checkpoint();
+        let before = p.state().clone();
+        let dt = 1e-15;
+        p.advance(dt, &partner).unwrap();
+        let after = p.state().clone();
+        let f = after.force;
+        if tolerance.is_finite() {
+            // The substrate is pulled up by what pulls the liquid down.
+            assert!(
+                (f.z + pull).abs() <= tolerance * pull.abs(),
+                "{geometry:?}: force {f:?} vs {:e}",
+                -pull
+            );
+            assert!(f.xy().norm() <= 1e-3 * pull.abs(), "{f:?}");
+        } else {
+            // The tip, 4.9 nm above the film plane, does not reach the partner.
+            assert_eq!(f, Vec3::zeros());
+        }
+        p.restore_checkpoint();
+        assert!(p.state().bitwise_eq(&before));
+        p.advance(dt, &partner).unwrap();
+        assert!(p.state().bitwise_eq(&after), "{geometry:?}: repeated step differs");
     }
-    let _ = law;
 }

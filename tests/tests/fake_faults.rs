@@ -132,9 +132,9 @@ fn stale_shared_memory_is_cleaned_at_the_next_start() {
         wait_for(Duration::from_secs(3), || !alive(solid) && !alive(liquid)),
         "solvers outlived the coupler"
     );
-    let coupler_node = interface::ipc::node_name(&id, "coupler");
+    let coupler_node = transport::ipc::node_name(&id, "coupler");
     assert_eq!(
-        interface::ipc::node_alive(&coupler_node),
+        transport::ipc::node_alive(&coupler_node),
         Some(false),
         "the killed coupler should leave a dead node"
     );
@@ -154,5 +154,5 @@ fn stale_shared_memory_is_cleaned_at_the_next_start() {
         "2e-14",
     ]);
     assert!(o.status.success(), "rerun failed: {}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(interface::ipc::node_alive(&coupler_node), None, "stale node not cleaned");
+    assert_eq!(transport::ipc::node_alive(&coupler_node), None, "stale node not cleaned");
 }

@@ -2,7 +2,7 @@
 //! point only visits faces that can lie within the cutoff: the cost per target
 //! depends on the cutoff and the mesh density, not on the size of the partner.
 
-use super::vec3::V3;
+use fem::Vec3 as V3;
 
 /// Uniform-grid neighbour index over points (the faces' bounding-sphere
 /// centres), in compressed-row form: the points of cell `c` are
@@ -20,8 +20,8 @@ impl CellGrid {
     /// Grid of cell size at least `cell` over `points`; the cell grows if the
     /// grid would exceed a few cells per point (a sparse, spread-out partner).
     pub(crate) fn new(points: &[V3], cell: f64) -> Self {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut lo = V3::repeat(f64::INFINITY);
+        let mut hi = V3::repeat(f64::NEG_INFINITY);
         for p in points {
             for k in 0..3 {
                 lo[k] = lo[k].min(p[k]);
@@ -29,8 +29,8 @@ impl CellGrid {
             }
         }
         if points.is_empty() {
-            lo = [0.0; 3];
-            hi = [0.0; 3];
+            lo = V3::zeros();
+            hi = V3::zeros();
         }
         let max_cells = (4 * points.len()).max(64) as f64;
         let mut cell = cell;

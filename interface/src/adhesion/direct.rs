@@ -7,10 +7,12 @@
 
 use super::lj::{psi_reduced, LjParams};
 use super::quadrature::{integrate, integrate_to_infinity};
+use fem::Vec3;
 use std::f64::consts::PI;
 
-/// A 3x3 stress tensor, Pa: `s[i][j]` = sigma_ij, with t_i = sum_j sigma_ij n_j.
-pub type Tensor = [[f64; 3]; 3];
+/// A 3x3 stress tensor, Pa: `s[(i, j)]` = sigma_ij, with t = sigma n,
+/// t_i = sum_j sigma_ij n_j.
+pub type Tensor = fem::Mat3;
 
 const REL_TOL: f64 = 1e-14;
 const ABS_TOL: f64 = 1e-17;
@@ -44,45 +46,32 @@ const N_AZIMUTH: usize = 8;
 
 fn adapt_tensor(f: impl Fn(f64) -> Tensor, lo: f64, hi: Option<f64>, length: f64, splits: &[f64]) -> Tensor {
     let component = |i: usize, j: usize, abs_tol: f64| {
-        let fij = |x: f64| f(x)[i][j];
+        let fij = |x: f64| f(x)[(i, j)];
         match hi {
             Some(hi) => integrate(fij, lo, hi, splits, REL_TOL, abs_tol).value,
             None => integrate_to_infinity(fij, lo, length, REL_TOL, abs_tol).value,
         }
     };
-    let mut out = [[0.0; 3]; 3];
+    let mut out = Tensor::zeros();
     // Diagonal first (relative accuracy), then the off-diagonal components,
     // which vanish by symmetry, to an absolute tolerance on that scale.
     for i in 0..3 {
-        out[i][i] = component(i, i, ABS_TOL);
+        out[(i, i)] = component(i, i, ABS_TOL);
     }
-    let scale = (0..3).map(|i| out[i][i].abs()).fold(0.0, f64::max);
+    let scale = (0..3).map(|i| out[(i, i)].abs()).fold(0.0, f64::max);
     for i in 0..3 {
         for j in 0..3 {
             if i != j {
-                out[i][j] = component(i, j, (OFF_DIAGONAL_TOL * scale).max(ABS_TOL));
+                out[(i, j)] = component(i, j, (OFF_DIAGONAL_TOL * scale).max(ABS_TOL));
             }
         }
     }
     out
 }
 
-fn outer(n: [f64; 3], s: [f64; 3], k: f64) -> Tensor {
-    let mut t = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            t[i][j] = n[i] * s[j] * k;
-        }
-    }
-    t
-}
-
-fn add_to(acc: &mut Tensor, t: &Tensor) {
-    for i in 0..3 {
-        for j in 0..3 {
-            acc[i][j] += t[i][j];
-        }
-    }
+/// k n (x) s.
+fn outer(n: Vec3, s: Vec3, k: f64) -> Tensor {
+    n * s.transpose() * k
 }
 
 /// The plate stress (2.15) by direct quadrature over the plane z = 0 (normal
@@ -93,7 +82,7 @@ pub fn plate_stress_by_quadrature(law: &LjParams, a_m: f64) -> Tensor {
     let rc = law.cutoff_m / law.sigma_m;
     // Integrand of the radial integral: azimuthal sum of n (x) s psi rho.
     let f = |rho: f64| {
-        let mut acc = [[0.0; 3]; 3];
+        let mut acc = Tensor::zeros();
         let s_len = (rho * rho + a * a).sqrt();
         if s_len >= rc {
             return acc;
@@ -101,14 +90,14 @@ pub fn plate_stress_by_quadrature(law: &LjParams, a_m: f64) -> Tensor {
         let psi = psi_reduced(s_len);
         for k in 0..N_AZIMUTH {
             let phi = 2.0 * PI * k as f64 / N_AZIMUTH as f64;
-            let s = [rho * phi.cos(), rho * phi.sin(), -a];
-            add_to(&mut acc, &outer([0.0, 0.0, 1.0], s, psi * rho * 2.0 * PI / N_AZIMUTH as f64));
+            let s = Vec3::new(rho * phi.cos(), rho * phi.sin(), -a);
+            acc += outer(Vec3::z(), s, psi * rho * 2.0 * PI / N_AZIMUTH as f64);
         }
         acc
     };
     let t = if rc.is_finite() {
         if a >= rc {
-            return [[0.0; 3]; 3];
+            return Tensor::zeros();
         }
         let rho_c = (rc * rc - a * a).sqrt();
         let splits: Vec<f64> = [0.5, 1.0, 2.0, 4.0].iter().map(|k| k * a).filter(|&x| x < rho_c).collect();
@@ -116,7 +105,7 @@ pub fn plate_stress_by_quadrature(law: &LjParams, a_m: f64) -> Tensor {
     } else {
         adapt_tensor(f, 0.0, None, a, &[])
     };
-    scale_tensor(t, law.traction_scale())
+    t * law.traction_scale()
 }
 
 /// The sphere stress (2.15) by direct quadrature over the sphere of radius
@@ -127,7 +116,7 @@ pub fn sphere_stress_by_quadrature(law: &LjParams, a_m: f64, radius_m: f64) -> T
     let r = radius_m / law.sigma_m;
     let rc = law.cutoff_m / law.sigma_m;
     let f = |theta: f64| {
-        let mut acc = [[0.0; 3]; 3];
+        let mut acc = Tensor::zeros();
         let (st, ct) = theta.sin_cos();
         // |s|^2 = a^2 + R^2 - 2 a R cos(theta), written without cancellation near theta = 0.
         let half = (0.5 * theta).sin();
@@ -139,9 +128,9 @@ pub fn sphere_stress_by_quadrature(law: &LjParams, a_m: f64, radius_m: f64) -> T
         for k in 0..N_AZIMUTH {
             let phi = 2.0 * PI * k as f64 / N_AZIMUTH as f64;
             let (sp, cp) = phi.sin_cos();
-            let n = [st * cp, st * sp, ct];
-            let s = [r * n[0], r * n[1], r * n[2] - a];
-            add_to(&mut acc, &outer(n, s, w));
+            let n = Vec3::new(st * cp, st * sp, ct);
+            let s = n * r - Vec3::new(0.0, 0.0, a);
+            acc += outer(n, s, w);
         }
         acc
     };
@@ -150,7 +139,7 @@ pub fn sphere_stress_by_quadrature(law: &LjParams, a_m: f64, radius_m: f64) -> T
     let theta_max = if rc.is_finite() {
         let c = (a * a + r * r - rc * rc) / (2.0 * a * r);
         if c >= 1.0 {
-            return [[0.0; 3]; 3];
+            return Tensor::zeros();
         }
         c.max(-1.0).acos()
     } else {
@@ -159,14 +148,5 @@ pub fn sphere_stress_by_quadrature(law: &LjParams, a_m: f64, radius_m: f64) -> T
     let width = ((a - r) / r).max(1e-6);
     let splits: Vec<f64> = (0..40).map(|k| width * 2f64.powi(k)).take_while(|&x| x < theta_max).collect();
     let t = adapt_tensor(f, 0.0, Some(theta_max), 1.0, &splits);
-    scale_tensor(t, law.traction_scale())
-}
-
-fn scale_tensor(mut t: Tensor, k: f64) -> Tensor {
-    for row in t.iter_mut() {
-        for v in row.iter_mut() {
-            *v *= k;
-        }
-    }
-    t
+    t * law.traction_scale()
 }

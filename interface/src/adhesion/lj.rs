@@ -150,7 +150,7 @@ impl LjParams {
     }
 
     /// The coarse-grained law at scale factor `eta >= 1` (the seed's eta,
-    /// its ref. [14]; eta = 1 returns the law unchanged).
+    /// its ref. \[14\]; eta = 1 returns the law unchanged).
     ///
     /// Each coarse-grained particle stands for eta^3 molecules, so lengths
     /// grow and densities fall:

@@ -22,7 +22,6 @@ mod plate;
 pub mod quadrature;
 mod sphere;
 mod surface;
-mod vec3;
 
 pub use direct::Tensor;
 pub use lj::LjParams;

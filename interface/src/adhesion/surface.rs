@@ -61,19 +61,14 @@ use super::direct::Tensor;
 use super::lj::{g_reduced_inv2, LjParams};
 use super::quadrature::{gauss_legendre, MAX_GAUSS_ORDER};
 use super::sphere::sphere_stress_truncated;
-use super::vec3::{add, cross, dot, norm, scale, sub, unit, V3};
 use super::AdhesionError;
+use fem::{SurfacePoint, Vec3};
 use rayon::prelude::*;
 
-/// A point of the surface that feels the traction (phase k): position `x`, m,
-/// and unit outward normal `n` of that surface.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Target {
-    /// Position, m.
-    pub x: [f64; 3],
-    /// Unit outward normal of the target's own surface.
-    pub n: [f64; 3],
-}
+/// A point of the surface that feels the traction (phase k): its position
+/// `x`, m, and the unit outward normal `n` of that surface (the area `da` is
+/// not used by the law).
+pub type Target = SurfacePoint;
 
 /// The partner surface (phase l) the traction comes from.
 #[derive(Clone, Copy, Debug)]
@@ -83,7 +78,7 @@ pub enum Partner<'a> {
     /// given as a quad with a repeated last node).
     Mesh {
         /// Node positions, m.
-        positions: &'a [[f64; 3]],
+        positions: &'a [Vec3],
         /// Quad faces as indices into `positions`.
         faces: &'a [[u32; 4]],
     },
@@ -91,15 +86,15 @@ pub enum Partner<'a> {
     /// normal (towards the target side). Closed form (2.18), truncated at the cutoff.
     Plate {
         /// A point of the plate surface, m.
-        point: [f64; 3],
+        point: Vec3,
         /// Outward normal of the plate (normalised internally).
-        normal: [f64; 3],
+        normal: Vec3,
     },
     /// A rigid sphere: centre, m, and radius, m. Closed form (2.19)–(2.21)
     /// (with the corrected (2.20)), truncated at the cutoff.
     Sphere {
         /// Centre, m.
-        centre: [f64; 3],
+        centre: Vec3,
         /// Radius, m.
         radius: f64,
     },
@@ -142,12 +137,12 @@ impl Default for Options {
 ///
 /// A target lying exactly on a partner face gets a non-finite traction; a
 /// target inside a rigid plate or sphere is an error.
-pub fn tractions(law: &LjParams, partner: &Partner, targets: &[Target]) -> Result<Vec<[f64; 3]>, AdhesionError> {
+pub fn tractions(law: &LjParams, partner: &Partner, targets: &[Target]) -> Result<Vec<Vec3>, AdhesionError> {
     tractions_with(law, partner, targets, &Options::default())
 }
 
 /// [`tractions`] with explicit [`Options`].
-pub fn tractions_with(law: &LjParams, partner: &Partner, targets: &[Target], options: &Options) -> Result<Vec<[f64; 3]>, AdhesionError> {
+pub fn tractions_with(law: &LjParams, partner: &Partner, targets: &[Target], options: &Options) -> Result<Vec<Vec3>, AdhesionError> {
     law.validate()?;
     match *partner {
         Partner::Mesh { positions, faces } => {
@@ -163,12 +158,12 @@ pub fn tractions_with(law: &LjParams, partner: &Partner, targets: &[Target], opt
 
 /// Adhesive stress tensors sigma_k (2.15) at the points from the partner, Pa:
 /// `s[i][j] = beta_k beta_l \int n_l,i s_j psi da_l`, so t = s . n_k.
-pub fn stresses(law: &LjParams, partner: &Partner, points: &[[f64; 3]]) -> Result<Vec<Tensor>, AdhesionError> {
+pub fn stresses(law: &LjParams, partner: &Partner, points: &[Vec3]) -> Result<Vec<Tensor>, AdhesionError> {
     stresses_with(law, partner, points, &Options::default())
 }
 
 /// [`stresses`] with explicit [`Options`].
-pub fn stresses_with(law: &LjParams, partner: &Partner, points: &[[f64; 3]], options: &Options) -> Result<Vec<Tensor>, AdhesionError> {
+pub fn stresses_with(law: &LjParams, partner: &Partner, points: &[Vec3], options: &Options) -> Result<Vec<Tensor>, AdhesionError> {
     law.validate()?;
     match *partner {
         Partner::Mesh { positions, faces } => {
@@ -179,17 +174,18 @@ pub fn stresses_with(law: &LjParams, partner: &Partner, points: &[[f64; 3]], opt
     }
 }
 
-fn contract(s: &Tensor, n: V3) -> V3 {
-    [dot(s[0], n), dot(s[1], n), dot(s[2], n)]
+/// t = sigma . n: t_i = sum_j sigma_ij n_j.
+fn contract(s: &Tensor, n: Vec3) -> Vec3 {
+    s * n
 }
 
-fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item = V3>) -> Result<Vec<Tensor>, AdhesionError> {
+fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item = Vec3>) -> Result<Vec<Tensor>, AdhesionError> {
     let mut out = Vec::new();
     match *partner {
         Partner::Plate { point, normal } => {
             let e = unit(normal).ok_or_else(|| AdhesionError::Geometry(format!("plate normal {normal:?} has no direction")))?;
             for (i, x) in points.enumerate() {
-                let a = dot(sub(x, point), e);
+                let a = (x - point).dot(&e);
                 if a.is_nan() || a <= 0.0 {
                     return Err(AdhesionError::Penetration {
                         target: i,
@@ -206,8 +202,8 @@ fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item 
                 return Err(AdhesionError::Geometry(format!("sphere radius {radius} m is not finite and > 0")));
             }
             for (i, x) in points.enumerate() {
-                let d = sub(x, centre);
-                let a = norm(d);
+                let d = x - centre;
+                let a = d.norm();
                 if a.is_nan() || a <= radius {
                     return Err(AdhesionError::Penetration {
                         target: i,
@@ -215,14 +211,10 @@ fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item 
                         partner: "sphere",
                     });
                 }
-                let e = scale(d, 1.0 / a);
+                let e = d * (1.0 / a);
                 let [xx, zz] = sphere_stress_truncated(law, a, radius);
                 // xx (I - e e) + zz e e
-                let mut s = dyad(e, e, zz - xx);
-                for k in 0..3 {
-                    s[k][k] += xx;
-                }
-                out.push(s);
+                out.push(dyad(e, e, zz - xx) + Tensor::identity() * xx);
             }
         }
         Partner::Mesh { .. } => unreachable!("meshed partners are handled by PartnerMesh"),
@@ -230,25 +222,26 @@ fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item 
     Ok(out)
 }
 
-fn dyad(a: V3, b: V3, k: f64) -> Tensor {
-    let mut t = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            t[i][j] = k * a[i] * b[j];
-        }
-    }
-    t
+/// k a (x) b.
+fn dyad(a: Vec3, b: Vec3, k: f64) -> Tensor {
+    Tensor::from_fn(|i, j| k * a[i] * b[j])
+}
+
+/// `a` scaled to unit length; `None` for a zero or non-finite vector.
+fn unit(a: Vec3) -> Option<Vec3> {
+    let l = a.norm();
+    (l > 0.0 && l.is_finite()).then(|| a * (1.0 / l))
 }
 
 /// One straight edge of a flat triangle, in reduced lengths.
 #[derive(Clone, Copy, Debug)]
 struct Edge {
     /// Start point.
-    a: V3,
+    a: Vec3,
     /// Unit direction.
-    u: V3,
+    u: Vec3,
     /// Outward in-plane unit normal (u x n).
-    nu: V3,
+    nu: Vec3,
     /// Length.
     len: f64,
 }
@@ -257,9 +250,9 @@ struct Edge {
 #[derive(Clone, Copy, Debug)]
 struct Tri {
     /// A vertex (the quad's centre point).
-    p: V3,
+    p: Vec3,
     /// Unit outward normal.
-    n: V3,
+    n: Vec3,
     edges: [Edge; 3],
 }
 
@@ -269,16 +262,16 @@ struct Tri {
 #[derive(Clone, Copy, Debug)]
 struct Quad {
     /// A point of the plane (the quad's centre point).
-    p: V3,
+    p: Vec3,
     /// Unit outward normal.
-    n: V3,
+    n: Vec3,
     edges: [Edge; 4],
 }
 
 /// A partner face: its fan triangles and bounding sphere, reduced lengths.
 #[derive(Clone, Debug)]
 struct Face {
-    centre: V3,
+    centre: Vec3,
     radius: f64,
     /// The non-degenerate fan triangles are `tris[..n_tris]`.
     tris: [Tri; 4],
@@ -311,12 +304,12 @@ pub struct PartnerMesh {
 
 impl PartnerMesh {
     /// Prepares `faces` over `positions` (m) for the law, with the default options.
-    pub fn new(law: &LjParams, positions: &[[f64; 3]], faces: &[[u32; 4]]) -> Result<Self, AdhesionError> {
+    pub fn new(law: &LjParams, positions: &[Vec3], faces: &[[u32; 4]]) -> Result<Self, AdhesionError> {
         Self::with_options(law, positions, faces, &Options::default())
     }
 
     /// Prepares the mesh with explicit options.
-    pub fn with_options(law: &LjParams, positions: &[[f64; 3]], faces: &[[u32; 4]], options: &Options) -> Result<Self, AdhesionError> {
+    pub fn with_options(law: &LjParams, positions: &[Vec3], faces: &[[u32; 4]], options: &Options) -> Result<Self, AdhesionError> {
         law.validate()?;
         if !(options.tolerance > 0.0 && options.tolerance < 1.0) {
             return Err(AdhesionError::Parameter {
@@ -331,7 +324,7 @@ impl PartnerMesh {
         let mut out = Vec::with_capacity(faces.len());
         let mut max_radius: f64 = 0.0;
         for (fi, face) in faces.iter().enumerate() {
-            let mut p = [[0.0; 3]; 4];
+            let mut p = [Vec3::zeros(); 4];
             for (k, &node) in face.iter().enumerate() {
                 let x = positions.get(node as usize).ok_or(AdhesionError::FaceIndex {
                     face: fi,
@@ -341,28 +334,28 @@ impl PartnerMesh {
                 if !x.iter().all(|v| v.is_finite()) {
                     return Err(AdhesionError::Geometry(format!("node {node} of face {fi} is not finite: {x:?}")));
                 }
-                p[k] = scale(*x, inv_sigma);
+                p[k] = x * inv_sigma;
             }
-            let centre = scale(add(add(p[0], p[1]), add(p[2], p[3])), 0.25);
-            let radius = p.iter().map(|q| norm(sub(*q, centre))).fold(0.0, f64::max);
+            let centre = ((p[0] + p[1]) + (p[2] + p[3])) * 0.25;
+            let radius = p.iter().map(|q| (q - centre).norm()).fold(0.0, f64::max);
             max_radius = max_radius.max(radius);
             let blank_edge = Edge {
                 a: centre,
-                u: [0.0; 3],
-                nu: [0.0; 3],
+                u: Vec3::zeros(),
+                nu: Vec3::zeros(),
                 len: 0.0,
             };
             let mut tris = [Tri {
                 p: centre,
-                n: [0.0; 3],
+                n: Vec3::zeros(),
                 edges: [blank_edge; 3],
             }; 4];
             let mut n_tris = 0;
             for k in 0..4 {
                 let (b, c) = (p[k], p[(k + 1) % 4]);
-                let nrm = cross(sub(b, centre), sub(c, centre));
+                let nrm = (b - centre).cross(&(c - centre));
                 // Skip degenerate fan triangles (a repeated node, a collapsed face).
-                if norm(nrm) <= 1e-14 * radius * radius {
+                if nrm.norm() <= 1e-14 * radius * radius {
                     continue;
                 }
                 let n = unit(nrm).expect("non-degenerate triangle");
@@ -370,13 +363,13 @@ impl PartnerMesh {
                 let mut edges = [blank_edge; 3];
                 for e in 0..3 {
                     let (a, q) = (verts[e], verts[(e + 1) % 3]);
-                    let d = sub(q, a);
-                    let len = norm(d);
-                    let u = scale(d, 1.0 / len);
+                    let d = q - a;
+                    let len = d.norm();
+                    let u = d * (1.0 / len);
                     edges[e] = Edge {
                         a,
                         u,
-                        nu: cross(u, n),
+                        nu: u.cross(&n),
                         len,
                     };
                 }
@@ -394,7 +387,7 @@ impl PartnerMesh {
         }
         let grid = match options.search {
             Search::CellList if rc.is_finite() => {
-                let centres: Vec<V3> = out.iter().map(|f| f.centre).collect();
+                let centres: Vec<Vec3> = out.iter().map(|f| f.centre).collect();
                 Some(CellGrid::new(&centres, rc + max_radius))
             }
             _ => None,
@@ -424,31 +417,22 @@ impl PartnerMesh {
     }
 
     /// The adhesive traction (2.16) at one target, Pa.
-    pub fn traction(&self, target: &Target) -> [f64; 3] {
-        let m = target.n;
-        let s = self.stress_reduced(scale(target.x, self.inv_sigma));
-        scale(contract(&s, m), self.law.traction_scale())
+    pub fn traction(&self, target: &Target) -> Vec3 {
+        let s = self.stress_reduced(target.x * self.inv_sigma);
+        contract(&s, target.n) * self.law.traction_scale()
     }
 
     /// The adhesive stress tensor (2.15) at a point, Pa.
-    pub fn stress(&self, x: [f64; 3]) -> Tensor {
-        let mut s = self.stress_reduced(scale(x, self.inv_sigma));
-        let k = self.law.traction_scale();
-        for row in s.iter_mut() {
-            for v in row.iter_mut() {
-                *v *= k;
-            }
-        }
-        s
+    pub fn stress(&self, x: Vec3) -> Tensor {
+        self.stress_reduced(x * self.inv_sigma) * self.law.traction_scale()
     }
 
     /// Indices of the faces that can reach `x` (reduced): bounding sphere
     /// within the cutoff, ascending.
-    fn near_faces(&self, x: V3, buf: &mut Vec<u32>) {
+    fn near_faces(&self, x: Vec3, buf: &mut Vec<u32>) {
         let within = |f: &Face| {
             let r = self.rc + f.radius;
-            let d = sub(x, f.centre);
-            dot(d, d) < r * r
+            (x - f.centre).norm_squared() < r * r
         };
         match &self.grid {
             Some(grid) => {
@@ -462,10 +446,10 @@ impl PartnerMesh {
         }
     }
 
-    fn stress_reduced(&self, x: V3) -> Tensor {
+    fn stress_reduced(&self, x: Vec3) -> Tensor {
         let mut buf = Vec::new();
         self.near_faces(x, &mut buf);
-        let mut acc = [[0.0; 3]; 3];
+        let mut acc = Tensor::zeros();
         for &fi in &buf {
             let face = &self.faces[fi as usize];
             match &face.quad {
@@ -483,17 +467,17 @@ impl PartnerMesh {
     /// Adds n (x) (A1 - h n A0) of one flat convex polygon (a fan triangle or
     /// a planar quad, at most 4 edges; reduced units) through the point `p`
     /// with unit normal `n`.
-    fn add_polygon(&self, p: V3, n: V3, edges: &[Edge], x: V3, acc: &mut Tensor) {
-        let h = dot(sub(x, p), n);
+    fn add_polygon(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3, acc: &mut Tensor) {
+        let h = (x - p).dot(&n);
         // Per edge: signed distance of the foot from the edge line (> 0 inside)
         // and the foot's coordinate along the edge.
         let mut d = [0.0; 4];
         let mut ta = [0.0; 4];
         let mut inside = true;
         for (e, edge) in edges.iter().enumerate() {
-            let r = sub(edge.a, x);
-            d[e] = dot(r, edge.nu);
-            ta[e] = dot(r, edge.u);
+            let r = edge.a - x;
+            d[e] = r.dot(&edge.nu);
+            ta[e] = r.dot(&edge.u);
             inside &= d[e] >= 0.0;
         }
         // In-plane distance of the foot from the triangle.
@@ -520,19 +504,15 @@ impl PartnerMesh {
         }
         let smooth_base = delta < h.abs();
         let mut a0 = 0.0;
-        let mut a1 = [0.0; 3];
+        let mut a1 = Vec3::zeros();
         for (e, edge) in edges.iter().enumerate() {
             let (ig, iq) = self.edge_integrals(ta[e], ta[e] + edge.len, d[e], h, smooth_base);
             a0 += d[e] * iq;
-            a1 = sub(a1, scale(edge.nu, ig));
+            a1 -= edge.nu * ig;
         }
         // sigma += n (x) (A1 - h n A0)
-        let v = sub(a1, scale(n, h * a0));
-        for i in 0..3 {
-            for j in 0..3 {
-                acc[i][j] += n[i] * v[j];
-            }
-        }
+        let v = a1 - n * (h * a0);
+        *acc += n * v.transpose();
     }
 
     /// The edge integrals \int G_c(s) dt and \int Q(rho)/rho^2 dt over
@@ -634,7 +614,7 @@ impl PartnerMesh {
 /// The face `p` (reduced corner points, `centre` their mean) as one polygon
 /// when its fan triangles `tris` are all four present and coplanar (normals
 /// equal to 1e-14) and the quad is strictly convex, else `None`.
-fn planar_convex_quad(p: &[V3; 4], centre: V3, tris: &[Tri]) -> Option<Quad> {
+fn planar_convex_quad(p: &[Vec3; 4], centre: Vec3, tris: &[Tri]) -> Option<Quad> {
     if tris.len() != 4 {
         return None;
     }
@@ -645,16 +625,16 @@ fn planar_convex_quad(p: &[V3; 4], centre: V3, tris: &[Tri]) -> Option<Quad> {
     let mut edges = [tris[0].edges[0]; 4];
     for k in 0..4 {
         let (a, b, c) = (p[k], p[(k + 1) % 4], p[(k + 2) % 4]);
-        if dot(cross(sub(b, a), sub(c, b)), n) <= 0.0 {
+        if (b - a).cross(&(c - b)).dot(&n) <= 0.0 {
             return None;
         }
-        let dv = sub(b, a);
-        let len = norm(dv);
-        let u = scale(dv, 1.0 / len);
+        let dv = b - a;
+        let len = dv.norm();
+        let u = dv * (1.0 / len);
         edges[k] = Edge {
             a,
             u,
-            nu: cross(u, n),
+            nu: u.cross(&n),
             len,
         };
     }

@@ -1,4 +1,4 @@
-//! iceoryx2 transport between the coupler and the solver processes (design §5).
+//! iceoryx2 transport between the coupler and the solver processes.
 //!
 //! * Service names: `mmcl/<run-id>/<role>/<channel>`; node names
 //!   `mmcl-<run-id>-<who>` ([`service_name`], [`node_name`]). Concurrent runs
@@ -8,13 +8,14 @@
 //!   of a killed run is removed at the next start, see also
 //!   [`cleanup_stale`]). No config file is looked up.
 //! * Publish-subscribe with slice payloads of `#[repr(C)]` records
-//!   ([`crate::exchange`]) and a user header, loaned uninitialised and
+//!   ([`wire`]) and a user header, loaned uninitialised and
 //!   written in place ([`Out::send`]); safe overflow off and blocking
 //!   back-pressure (a full subscriber queue blocks the publisher: no iterate is
 //!   ever dropped). Every send is followed by an iceoryx2 event notification;
 //!   receivers sleep on the event listener with a timeout (no busy polling).
-//! * [`serve`]: the loop a solver binary runs for its `serve` subcommand.
-//!   [`CouplerPorts`]: the coupler's end of one participant's channels.
+//! * [`serve`]: the loop a solver binary runs for its `serve` subcommand;
+//!   [`IpcLink`]: the coupler's end of one participant's channels
+//!   ([`CouplerPorts`]); [`wire`]: the records.
 //!
 //! Channels per role (`C` = coupler, `P` = participant):
 //!
@@ -28,21 +29,24 @@
 //! | `text` | P→C | [`StateHeader`] | UTF-8 bytes (name, error messages) |
 //! | `wake-participant`, `wake-coupler` | events | | |
 
+mod link;
+mod serve;
 pub mod signals;
+pub mod wire;
 
-use crate::exchange::{
-    command, CommandHeader, FaceRecord, InterfaceDescription, InterfaceState, NodeRecord, ObservableRecord, Observables, Role, StateHeader,
-};
-use crate::participant::Participant;
+pub use link::{IpcLink, Watch, SLICE};
+pub use serve::{serve, ServeOptions};
+
 use iceoryx2::node::NodeView;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use interface::exchange::{InterfaceDescription, InterfaceState, Role};
 use std::fmt::Debug;
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+use wire::{command, CommandHeader, FaceRecord, NodeRecord, ObservableRecord, StateHeader};
 
 /// The iceoryx2 service flavour used (inter-process, shared memory).
 pub type Svc = ipc::Service;
@@ -74,6 +78,16 @@ pub enum IpcError {
     /// SIGINT or SIGTERM.
     #[error("interrupted by {0}")]
     Interrupted(&'static str),
+    /// Another live run uses this run id.
+    #[error("run id `{run_id}` is in use: the {who} node {node} of another run is alive; choose another --run-id or leave it out")]
+    RunIdInUse {
+        /// The run id.
+        run_id: String,
+        /// "coupler", "liquid" or "solid".
+        who: &'static str,
+        /// The node name.
+        node: String,
+    },
 }
 
 fn ice<E: Debug>(what: &str) -> impl FnOnce(E) -> IpcError + '_ {
@@ -157,6 +171,27 @@ pub fn cleanup_stale() -> usize {
         let _ = view.try_remove_stale_resources();
     }
     n
+}
+
+/// Refuses `run_id` when another live run uses it: its coupler node, or
+/// (`solvers_too`, when this coupler spawns its own solvers) a solver node
+/// of that id is alive. Two runs on one id would exchange each other's
+/// samples.
+pub fn claim_run_id(run_id: &str, solvers_too: bool) -> Result<(), IpcError> {
+    for who in ["coupler", "liquid", "solid"] {
+        if who != "coupler" && !solvers_too {
+            continue;
+        }
+        let node = node_name(run_id, who);
+        if node_alive(&node) == Some(true) {
+            return Err(IpcError::RunIdInUse {
+                run_id: run_id.into(),
+                who,
+                node,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Liveness of the nodes called `name`: `Some(true)` if one is alive,
@@ -384,9 +419,9 @@ impl CouplerPorts {
             iteration,
             reserved: 0,
             dt,
-            partner: partner.header(self.role.partner(), step, iteration),
+            partner: wire::header(partner, self.role.partner(), step, iteration),
         };
-        self.command.send(header, partner.node_count(), |i| partner.node_record(i))?;
+        self.command.send(header, partner.node_count(), |i| wire::node_record(partner, i))?;
         self.wake.notify()
     }
 
@@ -404,200 +439,5 @@ impl CouplerPorts {
             kind: command::PARTNER_FACES,
             ..Default::default()
         })
-    }
-}
-
-/// Options of [`serve`].
-#[derive(Clone, Debug)]
-pub struct ServeOptions {
-    /// How long to wait for the coupler's node to appear, s.
-    pub startup_timeout_s: f64,
-    /// How often to check that the coupler is alive while idle, s.
-    pub liveness_period_s: f64,
-}
-
-impl Default for ServeOptions {
-    fn default() -> Self {
-        Self {
-            startup_timeout_s: 60.0,
-            liveness_period_s: 0.5,
-        }
-    }
-}
-
-/// The participant's end of its channels.
-struct ParticipantPorts {
-    command: In<CommandHeader, NodeRecord>,
-    partner_faces: In<StateHeader, FaceRecord>,
-    state: Out<StateHeader, NodeRecord>,
-    faces: Out<StateHeader, FaceRecord>,
-    observables: Out<StateHeader, ObservableRecord>,
-    text: Out<StateHeader, u8>,
-    wake: Wake,
-    sleep: Sleep,
-}
-
-impl ParticipantPorts {
-    fn open(node: &Node<Svc>, run_id: &str, role: Role, initial_len: usize) -> Result<Self, IpcError> {
-        let n = |c: &str| service_name(run_id, role, c);
-        Ok(Self {
-            command: In::open(node, &n("command"))?,
-            partner_faces: In::open(node, &n("partner-faces"))?,
-            state: Out::open(node, &n("state"), initial_len)?,
-            faces: Out::open(node, &n("faces"), initial_len)?,
-            observables: Out::open(node, &n("observables"), 16)?,
-            text: Out::open(node, &n("text"), 256)?,
-            wake: Wake::open(node, &n("wake-coupler"))?,
-            sleep: Sleep::open(node, &n("wake-participant"))?,
-        })
-    }
-
-    fn send_state(&self, role: Role, s: &InterfaceState, step: u64, iteration: u32, substeps: u32, stable_dt: f64) -> Result<(), IpcError> {
-        let mut h = s.header(role, step, iteration);
-        h.substeps = substeps;
-        h.stable_dt = stable_dt;
-        self.state.send(h, s.node_count(), |i| s.node_record(i))?;
-        self.wake.notify()
-    }
-
-    fn send_text(&self, role: Role, text: &str) -> Result<(), IpcError> {
-        let b = text.as_bytes();
-        self.text.send(
-            StateHeader {
-                role: role.code(),
-                ..Default::default()
-            },
-            b.len(),
-            |i| b[i],
-        )
-    }
-}
-
-/// Serves `participant` to the coupler of run `run_id` until the coupler
-/// sends `SHUTDOWN` (returns `Ok`), goes away, or a termination signal
-/// arrives (errors). The solver binaries call this for `serve`:
-///
-/// ```no_run
-/// # fn f(p: &mut dyn interface::participant::Participant) -> Result<(), interface::ipc::IpcError> {
-/// interface::ipc::serve(p, "run42", &Default::default())
-/// # }
-/// ```
-///
-/// A participant error is reported to the coupler (which stops the run) and
-/// the loop goes on until told to shut down.
-pub fn serve(participant: &mut dyn Participant, run_id: &str, opts: &ServeOptions) -> Result<(), IpcError> {
-    signals::install();
-    let desc = participant.describe();
-    let role = desc.role;
-    let node = create_node(run_id, role.name())?;
-    let ports = ParticipantPorts::open(&node, run_id, role, desc.node_count.max(desc.faces.len()))?;
-    let coupler = node_name(run_id, "coupler");
-    let mut partner = InterfaceState::none();
-    let started = Instant::now();
-    let mut seen_coupler = false;
-    let mut last_check = Instant::now();
-    // Tell a waiting coupler we are here.
-    ports.wake.notify()?;
-    loop {
-        if let Some(sig) = signals::termination_requested() {
-            return Err(IpcError::Interrupted(sig));
-        }
-        let handled = ports.command.try_recv(|h, nodes| -> Result<bool, IpcError> {
-            match h.kind {
-                command::DESCRIBE => {
-                    ports.faces.send(
-                        StateHeader {
-                            role: role.code(),
-                            geometry: desc.geometry.code(),
-                            node_count: desc.node_count as u64,
-                            ..Default::default()
-                        },
-                        desc.faces.len(),
-                        |i| FaceRecord { nodes: desc.faces[i] },
-                    )?;
-                    ports.send_text(role, &desc.name)?;
-                    ports.send_state(role, participant.state(), 0, 0, 1, participant.stable_dt())?;
-                }
-                command::PARTNER_FACES => {
-                    let got = ports.partner_faces.try_recv(|ph, faces| {
-                        let mut p = InterfaceState::none();
-                        p.geometry = crate::exchange::Geometry::from_code(ph.geometry).unwrap_or(crate::exchange::Geometry::None);
-                        p.faces = Arc::from(faces.iter().map(|f| f.nodes).collect::<Vec<_>>());
-                        p.resize(ph.node_count as usize);
-                        p
-                    })?;
-                    partner = got.ok_or_else(|| IpcError::Protocol("PARTNER_FACES without faces sample".into()))?;
-                }
-                command::ADVANCE => {
-                    partner.assign_wire(&h.partner, nodes).map_err(IpcError::Protocol)?;
-                    match participant.advance(h.dt, &partner) {
-                        Ok(rep) => ports.send_state(
-                            role,
-                            participant.state(),
-                            h.step,
-                            h.iteration,
-                            rep.substeps,
-                            participant.stable_dt(),
-                        )?,
-                        Err(e) => {
-                            ports.send_text(role, &e.to_string())?;
-                            let mut eh = participant.state().header(role, h.step, h.iteration);
-                            eh.status = StateHeader::STATUS_ERROR;
-                            eh.node_count = 0;
-                            ports.state.send(eh, 0, |_| NodeRecord::default())?;
-                            ports.wake.notify()?;
-                        }
-                    }
-                }
-                command::SAVE => participant.save_checkpoint(),
-                command::RESTORE => participant.restore_checkpoint(),
-                command::OBSERVE => {
-                    let obs: Observables = participant.observables();
-                    let recs: Vec<ObservableRecord> = obs.iter().map(|(k, v)| ObservableRecord::new(k, *v)).collect();
-                    ports.observables.send(
-                        StateHeader {
-                            role: role.code(),
-                            step: h.step,
-                            ..Default::default()
-                        },
-                        recs.len(),
-                        |i| recs[i],
-                    )?;
-                    ports.wake.notify()?;
-                }
-                command::THREADS => participant.set_threads(h.threads as usize),
-                command::SHUTDOWN => return Ok(true),
-                other => return Err(IpcError::Protocol(format!("unknown command {other}"))),
-            }
-            Ok(false)
-        })?;
-        match handled {
-            Some(Ok(true)) => return Ok(()),
-            Some(Ok(false)) => continue,
-            Some(Err(e)) => return Err(e),
-            None => {}
-        }
-        if !ports.sleep.wait(Duration::from_secs_f64(opts.liveness_period_s))?
-            && last_check.elapsed().as_secs_f64() >= opts.liveness_period_s
-        {
-            last_check = Instant::now();
-            match node_alive(&coupler) {
-                Some(true) => seen_coupler = true,
-                _ if seen_coupler => {
-                    return Err(IpcError::CouplerGone {
-                        run_id: run_id.into(),
-                        what: "is gone".into(),
-                    })
-                }
-                _ => {
-                    if started.elapsed().as_secs_f64() > opts.startup_timeout_s {
-                        return Err(IpcError::CouplerGone {
-                            run_id: run_id.into(),
-                            what: format!("did not appear within {} s", opts.startup_timeout_s),
-                        });
-                    }
-                }
-            }
-        }
     }
 }

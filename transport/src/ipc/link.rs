@@ -1,5 +1,5 @@
 //! The iceoryx2 [`Link`]: a participant in another process, serving
-//! `interface::ipc::serve`.
+//! [`super::serve`].
 //!
 //! Waiting: the link sleeps on the participant's wake event in slices of
 //! [`SLICE`]; after each empty slice it checks for SIGINT/SIGTERM, asks its
@@ -7,12 +7,11 @@
 //! within a second) and gives up after the peer timeout (a hung or stopped
 //! solver).
 
-use crate::transport::{Link, LinkError};
+use super::wire::{self, command, CommandHeader, StateHeader};
+use super::{signals, CouplerPorts, IpcError, Svc};
+use crate::link::{Link, LinkError};
 use iceoryx2::prelude::Node;
-use interface::exchange::{
-    command, CommandHeader, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StateHeader, StepReport,
-};
-use interface::ipc::{signals, CouplerPorts, IpcError, Svc};
+use interface::exchange::{Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::participant::ParticipantError;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -155,7 +154,7 @@ impl IpcLink {
                 .state
                 .try_recv(|h, nodes| {
                     if h.status == 0 {
-                        st.assign_wire(h, nodes).map(|_| *h)
+                        wire::assign(st, h, nodes).map(|_| *h)
                     } else {
                         Ok(*h)
                     }
@@ -166,10 +165,12 @@ impl IpcLink {
         })?;
         if h.status != 0 {
             let msg = self.take_text()?.unwrap_or_else(|| "unknown error".into());
-            return Err(LinkError::Participant {
-                role,
-                error: ParticipantError::Other(msg),
-            });
+            let error = match h.status {
+                StateHeader::STATUS_UNSTABLE => ParticipantError::Unstable(msg),
+                StateHeader::STATUS_PARTNER => ParticipantError::Partner(msg),
+                _ => ParticipantError::Other(msg),
+            };
+            return Err(LinkError::Participant { role, error });
         }
         self.stable_dt = if h.stable_dt > 0.0 { h.stable_dt } else { f64::INFINITY };
         self.substeps = h.substeps;

@@ -1,0 +1,158 @@
+//! What a step guard reports when a solver stops a run: the one instability
+//! type of both solvers, so every guard message reads the same and names the
+//! step, the place and the time steps.
+
+use crate::exchange::Vec3;
+use std::fmt;
+
+/// What a step guard caught.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cause {
+    /// A non-finite force, position or velocity.
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+    },
+    /// An element turned inside out.
+    Inverted {
+        /// What was measured, e.g. "min det(dx/dxi) = -1e-30 m^3, J-bar = 0.9".
+        measure: String,
+    },
+    /// The kinetic energy exceeded the energy available to the body.
+    RunawayEnergy {
+        /// Kinetic energy, J.
+        kinetic_j: f64,
+        /// Energy available (initial plus external work), J.
+        available_j: f64,
+    },
+    /// A nodal speed exceeded the runaway limit.
+    RunawaySpeed {
+        /// The nodal speed, m/s.
+        speed_m_per_s: f64,
+        /// The limit, m/s.
+        limit_m_per_s: f64,
+    },
+}
+
+impl fmt::Display for Cause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Cause::NonFinite { what } => write!(f, "non-finite {what}"),
+            Cause::Inverted { measure } => write!(f, "inverted element ({measure})"),
+            Cause::RunawayEnergy { kinetic_j, available_j } => {
+                write!(
+                    f,
+                    "runaway kinetic energy ({kinetic_j:.3e} J against {available_j:.3e} J available)"
+                )
+            }
+            Cause::RunawaySpeed {
+                speed_m_per_s,
+                limit_m_per_s,
+            } => write!(
+                f,
+                "runaway motion (nodal speed {speed_m_per_s:.3e} m/s above the limit {limit_m_per_s:.3e} m/s)"
+            ),
+        }
+    }
+}
+
+/// A step guard's report: where and when a solver went unstable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Instability {
+    /// Which solver ("liquid", "solid").
+    pub solver: &'static str,
+    /// The step that failed (0-based).
+    pub step: u64,
+    /// Simulated time at the start of that step, s.
+    pub time_s: f64,
+    /// What went wrong.
+    pub cause: Cause,
+    /// The element concerned, when there is one.
+    pub element: Option<usize>,
+    /// The node concerned, when there is one.
+    pub node: Option<usize>,
+    /// Position of the node or element centroid, m.
+    pub position_m: Vec3,
+    /// Stable time step estimate, s.
+    pub stable_dt_s: f64,
+    /// Time step in use, s.
+    pub dt_s: f64,
+}
+
+impl fmt::Display for Instability {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} unstable at step {} (t = {:.4e} s): {}",
+            self.solver, self.step, self.time_s, self.cause
+        )?;
+        if let Some(e) = self.element {
+            write!(f, " in element {e}")?;
+        }
+        if let Some(n) = self.node {
+            write!(f, " at node {n}")?;
+        }
+        let p = self.position_m;
+        write!(
+            f,
+            " at ({:.4e}, {:.4e}, {:.4e}) m; stable dt {:.3e} s, dt in use {:.3e} s",
+            p[0], p[1], p[2], self.stable_dt_s, self.dt_s
+        )?;
+        if self.dt_s > self.stable_dt_s {
+            write!(f, " (above the stable estimate: lower time.dt_s or use \"auto\")")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Instability {}
+
+/// Substeps a participant takes to cover a coupling step `dt` when its own
+/// stable step is `stable` (both s): the fewest equal substeps no longer than
+/// `stable`, 1 when `stable` is not finite and positive.
+pub fn substeps(dt: f64, stable: f64) -> u32 {
+    if stable.is_finite() && stable > 0.0 && dt > stable {
+        (dt / stable).ceil() as u32
+    } else {
+        1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn substeps_cover_the_step() {
+        assert_eq!(substeps(1e-15, 2e-15), 1);
+        assert_eq!(substeps(5e-15, 2e-15), 3);
+        assert_eq!(substeps(5e-15, f64::INFINITY), 1);
+    }
+
+    #[test]
+    fn message_names_everything() {
+        let i = Instability {
+            solver: "liquid",
+            step: 12,
+            time_s: 6e-14,
+            cause: Cause::NonFinite { what: "velocity" },
+            element: Some(3),
+            node: Some(7),
+            position_m: Vec3::new(1e-9, 0.0, 0.0),
+            stable_dt_s: 1e-15,
+            dt_s: 2e-15,
+        };
+        let m = i.to_string();
+        for n in [
+            "liquid",
+            "step 12",
+            "velocity",
+            "element 3",
+            "node 7",
+            "stable dt",
+            "above the stable",
+        ] {
+            assert!(m.contains(n), "{m}");
+        }
+    }
+}
