@@ -112,6 +112,18 @@ pub fn quad_vector_area(p: &[Vec3; 4]) -> Vec3 {
     0.5 * (p[2] - p[0]).cross(&(p[3] - p[1]))
 }
 
+/// Area ∫ da of a face by the 2x2 Gauss rule (length unit squared): exact
+/// for a planar face; on a warped one it is the discrete area whose exact
+/// gradient the liquid's capillary forces are.
+pub fn quad_area(p: &[Vec3; 4]) -> f64 {
+    (0..4)
+        .map(|q| {
+            let [a, b] = quad4::tangents(&DN_GAUSS[q], p);
+            a.cross(&b).norm()
+        })
+        .sum()
+}
+
 /// Geometry of one face.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceGeometry {

@@ -370,6 +370,29 @@ fn copy_vec(dst: &mut Vec<Vec3>, src: &[Vec3]) {
     dst.extend_from_slice(src);
 }
 
+/// Per-node or per-point data of the wrong length handed to a solver.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{what}: got {got} values, expected {expected}")]
+pub struct LengthMismatch {
+    /// What the values are.
+    pub what: &'static str,
+    /// Number given.
+    pub got: usize,
+    /// Number expected.
+    pub expected: usize,
+}
+
+impl LengthMismatch {
+    /// `Ok` when `got == expected`, else the mismatch naming `what`.
+    pub fn check(what: &'static str, got: usize, expected: usize) -> Result<(), Self> {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(Self { what, got, expected })
+        }
+    }
+}
+
 /// Scalar observables a participant reports after a step, by name.
 ///
 /// Keys carry their unit as a suffix (`contact_angle_deg`, `contact_radius_m`,

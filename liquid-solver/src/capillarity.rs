@@ -30,7 +30,7 @@
 //! `p ∂V/∂x = gamma ∂A/∂x` exactly.
 
 use crate::Vec3;
-use fem::quad4::{self, DN_GAUSS, N_GAUSS};
+use fem::quad4::{self, DN_GAUSS};
 
 /// Tangent vectors `x_xi`, `x_eta` of a bilinear quad at Gauss point `q`, m.
 #[inline]
@@ -39,15 +39,9 @@ pub fn tangents(x: &[Vec3; 4], q: usize) -> (Vec3, Vec3) {
     (a, b)
 }
 
-/// Discrete area `A = Σ_q |x_xi × x_eta|` of a bilinear quad, m².
-pub fn quad_area(x: &[Vec3; 4]) -> f64 {
-    (0..4)
-        .map(|q| {
-            let (a, b) = tangents(x, q);
-            a.cross(&b).norm()
-        })
-        .sum()
-}
+/// Discrete area `A = Σ_q |x_xi × x_eta|` of a bilinear quad (the 2x2
+/// Gauss rule, exact when planar), m².
+pub use fem::surface::quad_area;
 
 /// Area of a bilinear quad and its exact gradient `∂A/∂x_a`, m² and m.
 pub fn quad_area_gradient(x: &[Vec3; 4]) -> (f64, [Vec3; 4]) {
@@ -84,22 +78,6 @@ pub fn face_tension(gamma_gl_n_per_m: f64, gamma_w_n_per_m: f64, w: f64) -> f64 
 pub fn face_response(x: &[Vec3; 4], gamma_n_per_m: f64) -> (f64, f64, [Vec3; 4]) {
     let (area, grad) = quad_area_gradient(x);
     (area, gamma_n_per_m * area, grad.map(|g| -gamma_n_per_m * g))
-}
-
-/// Signed volume contribution `(1/3) ∫ x·n da` of a face (2x2 Gauss), m³.
-/// Summed over a closed outward-oriented surface this approximates the
-/// enclosed volume; used only for diagnostics of surface-only data.
-pub fn face_flux_volume(x: &[Vec3; 4]) -> f64 {
-    (0..4)
-        .map(|q| {
-            let (a, b) = tangents(x, q);
-            let mut p = Vec3::zeros();
-            for k in 0..4 {
-                p += x[k] * N_GAUSS[q][k];
-            }
-            p.dot(&a.cross(&b)) / 3.0
-        })
-        .sum()
 }
 
 #[cfg(test)]

@@ -8,16 +8,9 @@ pub enum LiquidError {
     /// The mesh is unusable (empty, inverted, no surface).
     #[error("liquid mesh: {0}")]
     Mesh(String),
-    /// An argument of the wrong length (per-node or per-face data).
-    #[error("{what}: got {got} values, expected {expected}")]
-    Length {
-        /// What the values are.
-        what: &'static str,
-        /// Number given.
-        got: usize,
-        /// Number expected.
-        expected: usize,
-    },
+    /// Per-node or per-point data of the wrong length.
+    #[error(transparent)]
+    Length(#[from] interface::exchange::LengthMismatch),
     /// An input outside its range (a face weight, a step).
     #[error("{0}")]
     Input(String),

@@ -47,6 +47,7 @@ use crate::element::{self, ElementResponse, KernelMaterial};
 use crate::error::LiquidError;
 use crate::Vec3;
 use fem::{HexMesh, Quad, SurfacePoint};
+use interface::exchange::LengthMismatch;
 use interface::guard::{Cause, Instability};
 use rayon::prelude::*;
 
@@ -585,7 +586,7 @@ impl LiquidSolver {
             ("checkpoint velocities", state.velocities_m_per_s.len()),
         ] {
             if got != n {
-                return Err(LiquidError::Length { what, got, expected: n });
+                return Err(LengthMismatch { what, got, expected: n }.into());
             }
         }
         self.state = state;
@@ -624,13 +625,7 @@ impl LiquidSolver {
 
     /// Replaces the external nodal forces, N (one per node).
     pub fn set_external_forces(&mut self, forces_n: &[Vec3]) -> Result<(), LiquidError> {
-        if forces_n.len() != self.loads.external_force.len() {
-            return Err(LiquidError::Length {
-                what: "external nodal forces",
-                got: forces_n.len(),
-                expected: self.loads.external_force.len(),
-            });
-        }
+        LengthMismatch::check("external nodal forces", forces_n.len(), self.loads.external_force.len())?;
         self.loads.external_force.copy_from_slice(forces_n);
         Ok(())
     }
@@ -650,13 +645,7 @@ impl LiquidSolver {
     /// [`surface_points`](Self::surface_points) (same order), to the external
     /// forces as consistent nodal forces `F_a = Σ_q N_a(q) t_q da_q`.
     pub fn add_surface_tractions(&mut self, tractions_pa: &[Vec3]) -> Result<(), LiquidError> {
-        if tractions_pa.len() != 4 * self.model.faces.len() {
-            return Err(LiquidError::Length {
-                what: "surface tractions",
-                got: tractions_pa.len(),
-                expected: 4 * self.model.faces.len(),
-            });
-        }
+        LengthMismatch::check("surface tractions", tractions_pa.len(), 4 * self.model.faces.len())?;
         fem::surface::add_traction_forces(
             &self.state.positions_m,
             &self.model.faces,
@@ -674,13 +663,7 @@ impl LiquidSolver {
     /// Sets the wetted fractions w_f in [0, 1] of the surface energy
     /// `Σ_f A_f [gamma_GL (1 - w_f) + gamma_w w_f]`.
     pub fn set_face_weights(&mut self, weights: &[f64]) -> Result<(), LiquidError> {
-        if weights.len() != self.model.faces.len() {
-            return Err(LiquidError::Length {
-                what: "face weights",
-                got: weights.len(),
-                expected: self.model.faces.len(),
-            });
-        }
+        LengthMismatch::check("face weights", weights.len(), self.model.faces.len())?;
         if let Some((i, w)) = weights.iter().enumerate().find(|(_, w)| !(0.0..=1.0).contains(*w)) {
             return Err(LiquidError::Input(format!("face weight {i} = {w}: expected 0 <= w <= 1")));
         }

@@ -38,6 +38,7 @@ use crate::material::{green_strain, SvkMaterial};
 use crate::surface::{InterfaceSurface, MembraneOut, MembraneQuad, SurfaceParams};
 use crate::{Mat3, SolidError, Vec3};
 use fem::{HexMesh, SurfacePoint};
+use interface::exchange::LengthMismatch;
 use interface::guard::{Cause, Instability};
 use nalgebra::{SMatrix, SVector};
 use rayon::prelude::*;
@@ -212,19 +213,27 @@ impl Scratch {
     }
 }
 
-/// The elastic substrate. See the module documentation.
+/// What never changes during a run: the mesh and everything derived from
+/// its reference configuration. Shared (not copied) by clones of a substrate.
+#[derive(Debug)]
+struct ElasticModel {
+    mesh: HexMesh,
+    cfg: ElasticConfig,
+    geom: Vec<ElementGeom>,
+    membranes: Vec<MembraneQuad>,
+    interface: InterfaceSurface,
+    constraints: Vec<NodeConstraint>,
+    fixed_nodes: Vec<usize>,
+    mass: Vec<f64>,
+    node_element: Vec<usize>,
+    stable: StableDt,
+}
+
+/// The elastic substrate: its model (shared), its state (what a checkpoint
+/// copies) and scratch buffers of a step. See the module documentation.
 #[derive(Clone)]
 pub struct ElasticSubstrate {
-    mesh: Arc<HexMesh>,
-    cfg: ElasticConfig,
-    geom: Arc<Vec<ElementGeom>>,
-    membranes: Arc<Vec<MembraneQuad>>,
-    interface: Arc<InterfaceSurface>,
-    constraints: Arc<Vec<NodeConstraint>>,
-    fixed_nodes: Arc<Vec<usize>>,
-    mass: Arc<Vec<f64>>,
-    node_element: Arc<Vec<usize>>,
-    stable: StableDt,
+    model: Arc<ElasticModel>,
     state: ElasticState,
     elem_buf: Vec<ElementOut>,
     memb_buf: Vec<MembraneOut>,
@@ -235,8 +244,8 @@ pub struct ElasticSubstrate {
 impl std::fmt::Debug for ElasticSubstrate {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ElasticSubstrate")
-            .field("nodes", &self.mesh.n_nodes())
-            .field("elements", &self.mesh.n_elements())
+            .field("nodes", &self.model.mesh.n_nodes())
+            .field("elements", &self.model.mesh.n_elements())
             .field("time_s", &self.state.time_s)
             .finish()
     }
@@ -399,28 +408,31 @@ impl ElasticSubstrate {
         let mut s = Self {
             elem_buf: vec![ElementOut::default(); mesh.n_elements()],
             memb_buf: vec![MembraneOut::default(); membranes.len()],
-            mesh: Arc::new(mesh),
-            cfg,
-            geom: Arc::new(geom),
-            membranes: Arc::new(membranes),
-            interface: Arc::new(interface),
-            constraints: Arc::new(constraints),
-            fixed_nodes: Arc::new(fixed_nodes),
-            mass: Arc::new(mass),
-            node_element: Arc::new(node_element),
-            stable: StableDt {
-                wave_estimate_s: 0.0,
-                eigen_bound_s: 0.0,
-                stable_s: 0.0,
-                min_element_length_m: 0.0,
-                wave_speed_m_per_s: 0.0,
-                limiting_element: 0,
-            },
+            model: Arc::new(ElasticModel {
+                mesh,
+                cfg,
+                geom,
+                membranes,
+                interface,
+                constraints,
+                fixed_nodes,
+                mass,
+                node_element,
+                stable: StableDt {
+                    wave_estimate_s: 0.0,
+                    eigen_bound_s: 0.0,
+                    stable_s: 0.0,
+                    min_element_length_m: 0.0,
+                    wave_speed_m_per_s: 0.0,
+                    limiting_element: 0,
+                },
+            }),
             state,
             scratch: Scratch::default(),
             pool: None,
         };
-        s.stable = s.compute_stable_dt();
+        let stable = s.compute_stable_dt();
+        Arc::get_mut(&mut s.model).expect("the model is not shared yet").stable = stable;
         let x = s.state.positions.clone();
         let (strain, surf) = s.internal_forces(&x).map_err(|(e, c)| s.unstable(e, c, 0.0))?;
         s.commit_internal();
@@ -443,27 +455,27 @@ impl ElasticSubstrate {
 
     /// The reference mesh (with its node and face sets).
     pub fn mesh(&self) -> &HexMesh {
-        &self.mesh
+        &self.model.mesh
     }
 
     /// The configuration.
     pub fn config(&self) -> &ElasticConfig {
-        &self.cfg
+        &self.model.cfg
     }
 
     /// The interface surface (quads, local node numbering, Gauss points).
     pub fn interface(&self) -> &InterfaceSurface {
-        &self.interface
+        &self.model.interface
     }
 
     /// Lumped nodal masses, kg.
     pub fn masses(&self) -> &[f64] {
-        &self.mass
+        &self.model.mass
     }
 
     /// Per-node constraints.
     pub fn constraints(&self) -> &[NodeConstraint] {
-        &self.constraints
+        &self.model.constraints
     }
 
     /// The current state (positions, velocities, time).
@@ -498,12 +510,17 @@ impl ElasticSubstrate {
 
     /// Node displacements x - X, m.
     pub fn displacements(&self) -> Vec<Vec3> {
-        self.state.positions.iter().zip(&self.mesh.nodes).map(|(x, x0)| x - x0).collect()
+        self.state
+            .positions
+            .iter()
+            .zip(&self.model.mesh.nodes)
+            .map(|(x, x0)| x - x0)
+            .collect()
     }
 
     /// The stable time step of the reference mesh (before any safety factor).
     pub fn stable_dt(&self) -> StableDt {
-        self.stable
+        self.model.stable
     }
 
     /// Energies of the current state.
@@ -517,7 +534,7 @@ impl ElasticSubstrate {
         self.state
             .velocities
             .iter()
-            .zip(self.mass.iter())
+            .zip(self.model.mass.iter())
             .map(|(v, m)| 0.5 * m * v.norm_squared())
             .sum()
     }
@@ -525,18 +542,13 @@ impl ElasticSubstrate {
     /// Sets the initial positions and velocities (e.g. a perturbation);
     /// both are projected on the constraints. Resets time and energy books.
     pub fn set_initial(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> Result<(), SolidError> {
-        let n = self.mesh.n_nodes();
-        if positions.len() != n || velocities.len() != n {
-            return Err(SolidError::Length {
-                what: "initial positions/velocities",
-                got: positions.len().min(velocities.len()),
-                expected: n,
-            });
-        }
+        let n = self.model.mesh.n_nodes();
+        LengthMismatch::check("initial positions", positions.len(), n)?;
+        LengthMismatch::check("initial velocities", velocities.len(), n)?;
         let x: Vec<Vec3> = (0..n)
-            .map(|i| self.mesh.nodes[i] + self.constraints[i].free * (positions[i] - self.mesh.nodes[i]))
+            .map(|i| self.model.mesh.nodes[i] + self.model.constraints[i].free * (positions[i] - self.model.mesh.nodes[i]))
             .collect();
-        let v: Vec<Vec3> = (0..n).map(|i| self.constraints[i].free * velocities[i]).collect();
+        let v: Vec<Vec3> = (0..n).map(|i| self.model.constraints[i].free * velocities[i]).collect();
         let (strain, surf) = self.internal_forces(&x).map_err(|(e, c)| self.unstable(e, c, 0.0))?;
         self.commit_internal();
         self.state.positions = x;
@@ -556,25 +568,19 @@ impl ElasticSubstrate {
     /// Surface quadrature points of the interface at the current positions
     /// (4 per quad, quad-major): where tractions are applied.
     pub fn surface_points(&self) -> Vec<SurfacePoint> {
-        self.interface.points(&self.state.positions)
+        self.model.interface.points(&self.state.positions)
     }
 
     /// Reference positions of the interface quadrature points, m.
     pub fn reference_surface_points(&self) -> Vec<SurfacePoint> {
-        self.interface.points(&self.mesh.nodes)
+        self.model.interface.points(&self.model.mesh.nodes)
     }
 
     /// Sets the external tractions (Pa, force per current area) at the
     /// interface quadrature points, quad-major as in [`Self::surface_points`].
     /// They act from the next step on until replaced.
     pub fn set_point_tractions(&mut self, t: &[Vec3]) -> Result<(), SolidError> {
-        if t.len() != self.interface.n_points() {
-            return Err(SolidError::Length {
-                what: "surface point tractions",
-                got: t.len(),
-                expected: self.interface.n_points(),
-            });
-        }
+        LengthMismatch::check("surface point tractions", t.len(), self.model.interface.n_points())?;
         self.state.point_tractions.copy_from_slice(t);
         Ok(())
     }
@@ -582,14 +588,8 @@ impl ElasticSubstrate {
     /// Sets external tractions per interface node (local numbering of
     /// `InterfaceSurface::local`, Pa); interpolated to the quadrature points.
     pub fn set_node_tractions(&mut self, t: &[Vec3]) -> Result<(), SolidError> {
-        if t.len() != self.interface.local.nodes.len() {
-            return Err(SolidError::Length {
-                what: "interface node tractions",
-                got: t.len(),
-                expected: self.interface.local.nodes.len(),
-            });
-        }
-        let p = self.interface.nodal_to_points(t);
+        LengthMismatch::check("interface node tractions", t.len(), self.model.interface.local.nodes.len())?;
+        let p = self.model.interface.nodal_to_points(t);
         self.state.point_tractions = p;
         Ok(())
     }
@@ -601,13 +601,7 @@ impl ElasticSubstrate {
 
     /// Sets extra external nodal forces (N, one per mesh node).
     pub fn set_nodal_forces(&mut self, f: &[Vec3]) -> Result<(), SolidError> {
-        if f.len() != self.mesh.n_nodes() {
-            return Err(SolidError::Length {
-                what: "nodal forces",
-                got: f.len(),
-                expected: self.mesh.n_nodes(),
-            });
-        }
+        LengthMismatch::check("nodal forces", f.len(), self.model.mesh.n_nodes())?;
         self.state.nodal_forces.copy_from_slice(f);
         Ok(())
     }
@@ -622,18 +616,18 @@ impl ElasticSubstrate {
     /// -sum (I - P)(f_int + f_ext) over constrained nodes, at the current
     /// state, N. In a static equilibrium it balances the applied loads.
     pub fn reaction_force(&self) -> Vec3 {
-        self.reaction_over(&self.fixed_nodes)
+        self.reaction_over(&self.model.fixed_nodes)
     }
 
     /// The reaction of the nodes of one node set (e.g. "base"), N.
     pub fn reaction_force_on(&self, node_set: &str) -> Result<Vec3, SolidError> {
-        Ok(self.reaction_over(&node_set_ref(&self.mesh, node_set)?))
+        Ok(self.reaction_over(&node_set_ref(&self.model.mesh, node_set)?))
     }
 
     fn reaction_over(&self, nodes: &[usize]) -> Vec3 {
         let mut r = Vec3::zeros();
         for &i in nodes {
-            let c = &self.constraints[i];
+            let c = &self.model.constraints[i];
             let f = self.state.internal[i] + self.state.external[i];
             r -= f - c.free * f;
         }
@@ -656,11 +650,11 @@ impl ElasticSubstrate {
     /// untouched until [`Self::commit_internal`]); returns (strain energy,
     /// surface energy) or the first failing element.
     fn internal_forces(&mut self, x: &[Vec3]) -> Result<(f64, f64), (usize, Cause)> {
-        let mesh = &self.mesh;
-        let geom = &self.geom;
-        let mat = self.cfg.material;
-        let surf = self.cfg.surface;
-        let membranes = &self.membranes;
+        let mesh = &self.model.mesh;
+        let geom = &self.model.geom;
+        let mat = self.model.cfg.material;
+        let surf = self.model.cfg.surface;
+        let membranes = &self.model.membranes;
         let elem_buf = &mut self.elem_buf;
         let memb_buf = &mut self.memb_buf;
         let pool = self.pool.clone();
@@ -680,7 +674,7 @@ impl ElasticSubstrate {
         }
         // Serial scatter in element order: bitwise reproducible.
         let f = &mut self.scratch.f_int;
-        f.resize(self.mesh.n_nodes(), Vec3::zeros());
+        f.resize(self.model.mesh.n_nodes(), Vec3::zeros());
         f.iter_mut().for_each(|v| *v = Vec3::zeros());
         let mut strain = 0.0;
         for (e, out) in self.elem_buf.iter().enumerate() {
@@ -697,13 +691,13 @@ impl ElasticSubstrate {
                 ));
             }
             for a in 0..8 {
-                f[self.mesh.elements[e][a]] += out.f[a];
+                f[self.model.mesh.elements[e][a]] += out.f[a];
             }
             strain += out.energy;
         }
         let mut surface = 0.0;
         for (k, out) in self.memb_buf.iter().enumerate() {
-            let m = &self.membranes[k];
+            let m = &self.model.membranes[k];
             if !(out.min_js > 0.0) {
                 return Err((
                     m.element,
@@ -737,7 +731,7 @@ impl ElasticSubstrate {
 
     fn external_forces_into(&self, x: &[Vec3], f: &mut [Vec3]) {
         f.copy_from_slice(&self.state.nodal_forces);
-        self.interface.add_traction_forces(x, &self.state.point_tractions, f);
+        self.model.interface.add_traction_forces(x, &self.state.point_tractions, f);
     }
 
     /// a = P M^-1 (f_int + f_ext).
@@ -748,7 +742,7 @@ impl ElasticSubstrate {
     }
 
     fn unstable(&self, element: usize, cause: Cause, dt: f64) -> SolidError {
-        let centre: Vec3 = self.mesh.elements[element.min(self.mesh.n_elements() - 1)]
+        let centre: Vec3 = self.model.mesh.elements[element.min(self.model.mesh.n_elements() - 1)]
             .iter()
             .map(|&n| self.state.positions[n])
             .sum::<Vec3>()
@@ -761,7 +755,7 @@ impl ElasticSubstrate {
             element: Some(element),
             node: None,
             position_m: centre,
-            stable_dt_s: self.stable.stable_s,
+            stable_dt_s: self.model.stable.stable_s,
             dt_s: dt,
         }))
     }
@@ -774,13 +768,19 @@ impl ElasticSubstrate {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(SolidError::input("time.dt_s", dt, "a positive time step in s"));
         }
-        let n = self.mesh.n_nodes();
+        let n = self.model.mesh.n_nodes();
         let mut sc = std::mem::take(&mut self.scratch);
         sc.resize(n);
         // a_n from the loads in force now, at x_n.
         self.external_forces_into(&self.state.positions, &mut sc.fext0);
-        Self::accelerations(&self.constraints, &self.mass, &self.state.internal, &sc.fext0, &mut sc.a);
-        let damp = 1.0 / (1.0 + 0.5 * self.cfg.damping_per_s * dt);
+        Self::accelerations(
+            &self.model.constraints,
+            &self.model.mass,
+            &self.state.internal,
+            &sc.fext0,
+            &mut sc.a,
+        );
+        let damp = 1.0 / (1.0 + 0.5 * self.model.cfg.damping_per_s * dt);
         for i in 0..n {
             sc.vh[i] = (self.state.velocities[i] + sc.a[i] * (0.5 * dt)) * damp;
             sc.x1[i] = self.state.positions[i] + sc.vh[i] * dt;
@@ -798,7 +798,7 @@ impl ElasticSubstrate {
             }
         };
         self.external_forces_into(&sc.x1, &mut sc.fext1);
-        Self::accelerations(&self.constraints, &self.mass, &self.scratch.f_int, &sc.fext1, &mut sc.a);
+        Self::accelerations(&self.model.constraints, &self.model.mass, &self.scratch.f_int, &sc.fext1, &mut sc.a);
         let mut work = 0.0;
         let mut loss = 0.0;
         let mut vmax: f64 = 0.0;
@@ -806,7 +806,7 @@ impl ElasticSubstrate {
         for i in 0..n {
             let v1 = (sc.vh[i] + sc.a[i] * (0.5 * dt)) * damp;
             work += 0.5 * (sc.fext0[i] + sc.fext1[i]).dot(&(sc.x1[i] - self.state.positions[i]));
-            loss += self.cfg.damping_per_s * self.mass[i] * sc.vh[i].norm_squared() * dt;
+            loss += self.model.cfg.damping_per_s * self.model.mass[i] * sc.vh[i].norm_squared() * dt;
             let s = v1.norm();
             if !(s.is_finite() && sc.x1[i].iter().all(|c| c.is_finite())) {
                 worst = i;
@@ -819,7 +819,7 @@ impl ElasticSubstrate {
             }
             sc.v1[i] = v1;
         }
-        let limit = self.cfg.runaway_speed_fraction * self.cfg.material.dilatational_wave_speed();
+        let limit = self.model.cfg.runaway_speed_fraction * self.model.cfg.material.dilatational_wave_speed();
         if !(vmax <= limit) {
             let cause = if vmax.is_nan() {
                 Cause::NonFinite {
@@ -831,7 +831,7 @@ impl ElasticSubstrate {
                     limit_m_per_s: limit,
                 }
             };
-            let element = if worst == usize::MAX { 0 } else { self.node_element[worst] };
+            let element = if worst == usize::MAX { 0 } else { self.model.node_element[worst] };
             sc.f_int = std::mem::take(&mut self.scratch.f_int);
             self.scratch = sc;
             return Err(self.unstable(element, cause, dt));
@@ -858,12 +858,12 @@ impl ElasticSubstrate {
 
     /// The stable time step (module docs) of the reference configuration.
     fn compute_stable_dt(&self) -> StableDt {
-        let mat = self.cfg.material;
+        let mat = self.model.cfg.material;
         let c = mat.dilatational_wave_speed();
-        let mesh = &self.mesh;
+        let mesh = &self.model.mesh;
         // Membrane quads per element.
         let mut memb_of: Vec<Vec<usize>> = vec![Vec::new(); mesh.n_elements()];
-        for (k, m) in self.membranes.iter().enumerate() {
+        for (k, m) in self.model.membranes.iter().enumerate() {
             memb_of[m.element].push(k);
         }
         let per_elem: Vec<(f64, f64)> = self.install(|| {
@@ -872,7 +872,7 @@ impl ElasticSubstrate {
                 .map(|e| {
                     let x0 = mesh.element_coords(e);
                     // L_e = V_e / A_max.
-                    let vol: f64 = self.geom[e].dv.iter().sum();
+                    let vol: f64 = self.model.geom[e].dv.iter().sum();
                     let amax = fem::hex8::FACES
                         .iter()
                         .map(|f| {
@@ -883,10 +883,10 @@ impl ElasticSubstrate {
                     let le = vol / amax;
                     // Element lumped mass and stiffness (bulk + its membranes).
                     let m = fem::mass::element_lumped_mass(&x0, mat.density_kg_per_m3).expect("checked at construction");
-                    let mut k = element_tangent(&self.geom[e], &x0, &mat);
+                    let mut k = element_tangent(&self.model.geom[e], &x0, &mat);
                     for &mk in &memb_of[e] {
-                        let mq = &self.membranes[mk];
-                        let km = mq.tangent(&mq.nodes.map(|n| mesh.nodes[n]), &self.cfg.surface);
+                        let mq = &self.model.membranes[mk];
+                        let km = mq.tangent(&mq.nodes.map(|n| mesh.nodes[n]), &self.model.cfg.surface);
                         let local = mq
                             .nodes
                             .map(|n| mesh.elements[e].iter().position(|&g| g == n).expect("face node in element"));
@@ -931,17 +931,18 @@ impl ElasticSubstrate {
 
     /// Bulk element tangent at the current positions (for the static solver).
     pub(crate) fn element_tangent_now(&self, e: usize) -> SMatrix<f64, 24, 24> {
-        let xe = self.mesh.elements[e].map(|n| self.state.positions[n]);
-        element_tangent(&self.geom[e], &xe, &self.cfg.material)
+        let xe = self.model.mesh.elements[e].map(|n| self.state.positions[n]);
+        element_tangent(&self.model.geom[e], &xe, &self.model.cfg.material)
     }
 
     /// Membrane quads (node indices) and their tangents at the current positions.
     pub(crate) fn membrane_tangents_now(&self) -> Vec<([usize; 4], SMatrix<f64, 12, 12>)> {
         let x = &self.state.positions;
         self.install(|| {
-            self.membranes
+            self.model
+                .membranes
                 .par_iter()
-                .map(|m| (m.nodes, m.tangent(&m.nodes.map(|n| x[n]), &self.cfg.surface)))
+                .map(|m| (m.nodes, m.tangent(&m.nodes.map(|n| x[n]), &self.model.cfg.surface)))
                 .collect()
         })
     }
@@ -962,14 +963,14 @@ impl ElasticSubstrate {
 
     /// Out-of-balance force f_int + f_ext projected on the free directions, per node, N.
     pub(crate) fn residual(&self) -> Vec<Vec3> {
-        (0..self.mesh.n_nodes())
-            .map(|i| self.constraints[i].free * (self.state.internal[i] + self.state.external[i]))
+        (0..self.model.mesh.n_nodes())
+            .map(|i| self.model.constraints[i].free * (self.state.internal[i] + self.state.external[i]))
             .collect()
     }
 
     /// Element of a node (the first that contains it).
     pub fn element_of_node(&self, node: usize) -> usize {
-        self.node_element[node]
+        self.model.node_element[node]
     }
 }
 

@@ -35,16 +35,9 @@ pub enum SolidError {
     /// The static (Newton) solver did not converge or met a singular matrix.
     #[error("static solve: {0}")]
     Static(String),
-    /// Wrong number of values handed to the solver (tractions, forces).
-    #[error("{what}: got {got} values, expected {expected}")]
-    Length {
-        /// What was handed over.
-        what: &'static str,
-        /// How many were given.
-        got: usize,
-        /// How many are needed.
-        expected: usize,
-    },
+    /// Per-node or per-point data of the wrong length.
+    #[error(transparent)]
+    Length(#[from] interface::exchange::LengthMismatch),
     /// An operation the substrate kind does not support.
     #[error("substrate kind `{kind}` does not support {what}")]
     Unsupported {
