@@ -10,9 +10,15 @@
 //! * `drive --participant liquid|solid`: rebuilds that participant (the fake
 //!   one for a `--fake` recording, otherwise from the recorded scene) and
 //!   re-runs it alone against the recorded partner interface, step by step,
-//!   checking that its interface matches the recording bitwise. Needs
-//!   `record_every = 1` and an explicit scheme (an implicit step's last
-//!   partner iterate is not recorded).
+//!   checking that its interface matches the recording bitwise. Needs a run
+//!   recorded with `--record-every 1` and an explicit scheme (an implicit
+//!   step's last partner iterate is not recorded).
+//!
+//! A recording whose run was killed has no summary section and may end in
+//! the middle of a chunk: every verb then works on the messages of the
+//! complete chunks before the damage and says how many it recovered. A file
+//! that is not a regular MCAP file, or larger than the memory available, is
+//! refused with a message naming it.
 
 use crate::interface_vtk::write_interface_vtu;
 use crate::record::{decode_point_cloud, LOG_TIME_SCALE};
@@ -73,35 +79,93 @@ pub struct Recording {
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// Whether the file has a summary section (closed properly).
     pub has_summary: bool,
+    /// Where reading stopped early in a damaged (truncated) file, and why.
+    pub damage: Option<String>,
 }
 
 impl Recording {
-    /// Reads and decodes `path`.
+    /// Reads and decodes `path`. A file without a summary (its run was
+    /// killed) is read up to its last complete chunk; see [`Recording::damage`].
     pub fn read(path: &Path) -> anyhow::Result<Self> {
-        let buf = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let name = path.display();
+        let meta = std::fs::metadata(path).with_context(|| format!("reading {name}"))?;
+        if !meta.is_file() {
+            bail!("{name} is not a recording: not a regular file");
+        }
+        if let Some(avail) = interface::scene::available_memory_bytes() {
+            if meta.len() as f64 > 0.5 * avail {
+                bail!(
+                    "{name} is {:.1} GiB, more than half the {:.1} GiB of memory available: replay reads a recording whole",
+                    meta.len() as f64 / f64::from(1u32 << 30),
+                    avail / f64::from(1u32 << 30)
+                );
+            }
+        }
+        let buf = std::fs::read(path).with_context(|| format!("reading {name}"))?;
+        if !buf.starts_with(mcap::MAGIC) {
+            bail!("{name} is not an MCAP file: it does not start with the MCAP magic bytes");
+        }
         let has_summary = mcap::Summary::read(&buf).ok().flatten().is_some();
+        let mut damage: Option<String> = None;
         let mut metadata = BTreeMap::new();
-        for rec in mcap::read::LinearReader::new(&buf)? {
-            if let mcap::records::Record::Metadata(m) = rec? {
-                metadata.insert(m.name.clone(), m.metadata.clone());
+        let reader = mcap::read::LinearReader::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into())
+            .with_context(|| format!("reading {name}"))?;
+        for rec in reader {
+            match rec {
+                Ok(mcap::records::Record::Metadata(m)) => {
+                    metadata.insert(m.name.clone(), m.metadata.clone());
+                }
+                Ok(_) => {}
+                Err(e) => {
+                    damage.get_or_insert_with(|| format!("record scan stopped: {e}"));
+                    break;
+                }
             }
         }
         let mut messages = Vec::new();
         let mut schemas = BTreeMap::new();
-        for m in mcap::MessageStream::new(&buf)? {
-            let m = m?;
+        let stream = mcap::MessageStream::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into())
+            .with_context(|| format!("reading {name}"))?;
+        for m in stream {
+            let m = match m {
+                Ok(m) => m,
+                Err(e) => {
+                    damage = Some(format!("after {} messages: {e}", messages.len()));
+                    break;
+                }
+            };
             let topic = m.channel.topic.clone();
             if let Some(s) = &m.channel.schema {
                 schemas.entry(topic.clone()).or_insert_with(|| s.name.clone());
             }
-            let v: Value = serde_json::from_slice(&m.data).with_context(|| format!("decoding a message on {topic}"))?;
-            messages.push((topic, m.log_time, v));
+            match serde_json::from_slice::<Value>(&m.data) {
+                Ok(v) => messages.push((topic, m.log_time, v)),
+                Err(e) => {
+                    damage = Some(format!("after {} messages: a message on {topic} is not JSON: {e}", messages.len()));
+                    break;
+                }
+            }
+        }
+        if let Some(d) = &damage {
+            if messages.is_empty() {
+                bail!("{name} is damaged and holds no complete message ({d})");
+            }
+            eprintln!(
+                "warning: {name} is damaged{}; recovered {} messages from its complete chunks ({d})",
+                if has_summary {
+                    ""
+                } else {
+                    " (no summary: its run did not close it)"
+                },
+                messages.len()
+            );
         }
         Ok(Self {
             messages,
             schemas,
             metadata,
             has_summary,
+            damage,
         })
     }
 
@@ -145,6 +209,9 @@ fn info(rec: &Recording) -> anyhow::Result<()> {
         "summary section: {}",
         if rec.has_summary { "present" } else { "MISSING (file not closed)" }
     );
+    if let Some(d) = &rec.damage {
+        println!("damaged: read {} messages, then stopped {d}", rec.messages.len());
+    }
     println!(
         "{:<24} {:<22} {:>8} {:>14} {:>14}",
         "topic", "schema", "messages", "t_first_s", "t_last_s"
@@ -191,13 +258,15 @@ fn table(msgs: &[&Value]) -> (Vec<String>, Vec<Vec<f64>>) {
 
 fn write_csv(path: &Path, keys: &[String], rows: &[Vec<f64>]) -> anyhow::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?);
-    writeln!(f, "{}", keys.join(","))?;
-    for r in rows {
-        let line: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
-        writeln!(f, "{}", line.join(","))?;
-    }
-    f.flush()?;
-    Ok(())
+    let mut write = || -> std::io::Result<()> {
+        writeln!(f, "{}", keys.join(","))?;
+        for r in rows {
+            let line: Vec<String> = r.iter().map(|v| format!("{v:e}")).collect();
+            writeln!(f, "{}", line.join(","))?;
+        }
+        f.flush()
+    };
+    write().with_context(|| format!("writing {}", path.display()))
 }
 
 fn faces_of(rec: &Recording, role: Role) -> Vec<Face> {
@@ -209,7 +278,7 @@ fn faces_of(rec: &Recording, role: Role) -> Vec<Face> {
 }
 
 fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out)?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     for role in [Role::Liquid, Role::Solid] {
         let msgs: Vec<&Value> = rec.on(&format!("/{role}/observables")).collect();
         let (k, r) = table(&msgs);
@@ -237,7 +306,7 @@ fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
 }
 
 fn plot(rec: &Recording, out: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out)?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut written = Vec::new();
     let mut one = |name: String, title: &str, ylabel: &str, x: &[f64], y: &[f64]| -> anyhow::Result<()> {
         let p = out.join(format!("{name}.png"));
@@ -246,7 +315,7 @@ fn plot(rec: &Recording, out: &Path) -> anyhow::Result<()> {
             y,
             colour: [20, 80, 200],
         };
-        crate::plot::plot(&p, title, "time_s", ylabel, &[s], false)?;
+        crate::plot::plot(&p, title, "time_s", ylabel, &[s], false).with_context(|| format!("writing {}", p.display()))?;
         written.push(p);
         Ok(())
     };
@@ -357,20 +426,20 @@ pub fn drive(rec: &Recording, role: Role, max_steps: Option<u64>) -> anyhow::Res
     };
     compare(0, p.state(), own.get(&0).context("step 0 not recorded")?)?;
     for step in 1..=last {
-        let dt = *dts
-            .get(&step)
-            .with_context(|| format!("step {step} not recorded: drive needs record_every = 1"))?;
+        let dt = *dts.get(&step).with_context(|| {
+            format!("step {step} not recorded: drive needs every step, record the run with `coupler run SCENE --record-every 1`")
+        })?;
         // Which partner state this side saw: serial liquid and parallel
         // schemes use the partner's previous step; the serial solid the
         // liquid's current one.
         let k = if role == Role::Solid && !parallel { step } else { step - 1 };
-        let ps = partner
-            .get(&k)
-            .with_context(|| format!("partner step {k} not recorded: drive needs record_every = 1"))?;
+        let ps = partner.get(&k).with_context(|| {
+            format!("partner step {k} not recorded: drive needs every step, record the run with `coupler run SCENE --record-every 1`")
+        })?;
         p.advance(dt, ps).map_err(|e| anyhow::anyhow!("{role} at step {step}: {e}"))?;
-        let r = own
-            .get(&step)
-            .with_context(|| format!("step {step} not recorded: drive needs record_every = 1"))?;
+        let r = own.get(&step).with_context(|| {
+            format!("step {step} not recorded: drive needs every step, record the run with `coupler run SCENE --record-every 1`")
+        })?;
         compare(step, p.state(), r)?;
     }
     Ok(last)

@@ -242,7 +242,12 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         // Spawned solvers may take a while to build their models; solvers
         // started by hand get the peer timeout, and the id to join is printed.
         let startup = if args.attach {
-            eprintln!("run id {run_id}: waiting up to {} s for the solvers to join", cfg.peer_timeout_s);
+            let scene = args.scene.display();
+            eprintln!(
+                "run id {run_id}: waiting up to {} s (coupling.peer_timeout_s) for the solvers to join:\n  \
+                 liquid-solver serve --run-id {run_id} {scene}\n  solid-solver serve --run-id {run_id} {scene}",
+                cfg.peer_timeout_s
+            );
             peer_timeout
         } else {
             peer_timeout.max(Duration::from_secs(60))

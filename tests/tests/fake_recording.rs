@@ -106,12 +106,35 @@ fn replay_info_export_plot_and_drive() {
         ok(&o, "drive");
         assert!(String::from_utf8_lossy(&o.stdout).contains("100 steps reproduced bitwise"));
     }
-    // A truncated recording is refused with a message, not read in part.
+    // A truncated recording (a killed run) is read up to its last complete
+    // chunk, and says so; one with no complete chunk is refused.
     let cut = d.join("truncated.mcap");
     let bytes = std::fs::read(&file).unwrap();
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let o = coupler(&["replay", cut.to_str().unwrap(), "info"]);
-    assert!(!o.status.success() && !String::from_utf8_lossy(&o.stderr).is_empty());
+    ok(&o, "info on a truncated recording");
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("MISSING") && out.contains("damaged: read "), "{out}");
+    let recovered: usize = err
+        .split("recovered ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    let (all, _) = read_mcap(&file);
+    assert!(recovered > 0 && recovered < all.len(), "{err}");
+    let ex = d.join("export-truncated");
+    ok(
+        &coupler(&["replay", cut.to_str().unwrap(), "export", "--out", ex.to_str().unwrap()]),
+        "export of a truncated recording",
+    );
+    assert!(ex.join("steps.csv").exists());
+    std::fs::write(&cut, &bytes[..200]).unwrap();
+    let o = coupler(&["replay", cut.to_str().unwrap(), "info"]);
+    assert!(
+        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("no complete message"),
+        "{o:?}"
+    );
 }
 
 /// The ParaView series a coupled run leaves in `out/vtk`: with
