@@ -1,6 +1,6 @@
 //! Unstructured hexahedral mesh with boundary quads and named sets.
 
-use crate::{hex8, Vec3};
+use crate::{hex8, quality, Vec3};
 use std::collections::{BTreeMap, HashMap};
 
 /// A boundary face: four node indices ordered so that the right-hand rule
@@ -44,6 +44,30 @@ pub enum MeshError {
         /// det(dx/dxi) at the offending Gauss point.
         jacobian: f64,
     },
+    /// A node coordinate that is not finite or not below
+    /// [`HexMesh::MAX_ABS_COORDINATE`] in magnitude.
+    #[error("node {node} has coordinate {axis} = {value:e}: node coordinates must be finite and below {max} in magnitude (the meshes are nanometre to micrometre bodies; is the mesh in the wrong unit or corrupt?)", max = HexMesh::MAX_ABS_COORDINATE)]
+    BadCoordinate {
+        /// Node index.
+        node: usize,
+        /// "x", "y" or "z".
+        axis: &'static str,
+        /// The coordinate (length unit).
+        value: f64,
+    },
+    /// An element whose scaled Jacobian is not positive at one of its
+    /// corners: inverted, tangled (self-intersecting) or degenerate.
+    #[error("element {element} is inverted, tangled or degenerate: scaled Jacobian {scaled_jacobian:.3} at its corner node {node} (local corner {corner}); it must be positive at all 8 corners")]
+    NotPositive {
+        /// Element index.
+        element: usize,
+        /// Local corner, 0..8, in [`hex8`] node order.
+        corner: usize,
+        /// Global index of the node at that corner.
+        node: usize,
+        /// Scaled Jacobian at that corner, in [-1, 1] (NaN for non-finite coordinates).
+        scaled_jacobian: f64,
+    },
 }
 
 /// A mesh of trilinear hexahedra (node order as in [`hex8`]).
@@ -60,6 +84,14 @@ pub struct HexMesh {
 }
 
 impl HexMesh {
+    /// Largest accepted magnitude of a node coordinate (length unit; metres in
+    /// the solvers). The bodies are nanometres to micrometres (the scenes allow
+    /// lengths up to 1e-4 m), so anything beyond 10 m is a unit mistake or a
+    /// corrupt file; the bound still admits unit-length test meshes, and it
+    /// keeps products of coordinates (areas, volumes, Jacobians) far from
+    /// overflow.
+    pub const MAX_ABS_COORDINATE: f64 = 10.0;
+
     /// A mesh from nodes and connectivity, checked for index range.
     pub fn new(nodes: Vec<Vec3>, elements: Vec<[usize; 8]>) -> Result<Self, MeshError> {
         for (e, conn) in elements.iter().enumerate() {
@@ -131,6 +163,42 @@ impl HexMesh {
         }
         Ok(())
     }
+
+    /// Checks that every node coordinate is finite and below
+    /// [`Self::MAX_ABS_COORDINATE`] in magnitude; the error names the first
+    /// offending node.
+    pub fn check_coordinates(&self) -> Result<(), MeshError> {
+        for (node, p) in self.nodes.iter().enumerate() {
+            for (value, axis) in p.iter().zip(["x", "y", "z"]) {
+                if value.is_nan() || value.abs() >= Self::MAX_ABS_COORDINATE {
+                    return Err(MeshError::BadCoordinate { node, axis, value: *value });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that the mesh is usable by the solvers: sane node coordinates
+    /// ([`Self::check_coordinates`]) and every element positively oriented
+    /// with a positive scaled Jacobian at all 8 corners (see [`quality`]).
+    /// A positive Jacobian at the centre alone lets tangled elements through,
+    /// which then fail mid-run. The error names the first offending node or
+    /// element and the value.
+    pub fn check_valid(&self) -> Result<(), MeshError> {
+        self.check_coordinates()?;
+        for element in 0..self.elements.len() {
+            let sj = quality::corner_scaled_jacobians(&self.element_coords(element));
+            if let Some(corner) = (0..8).find(|&a| sj[a].is_nan() || sj[a] <= 0.0) {
+                return Err(MeshError::NotPositive {
+                    element,
+                    corner,
+                    node: self.elements[element][corner],
+                    scaled_jacobian: sj[corner],
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -176,6 +244,47 @@ mod tests {
             let c: Vec3 = m.element_coords(q.element).iter().sum::<Vec3>() / 8.0;
             assert!(n.dot(&((p[0] + p[2]) / 2.0 - c)) > 0.0);
         }
+    }
+
+    #[test]
+    fn valid_mesh_passes_the_checks() {
+        two_cubes().check_valid().unwrap();
+    }
+
+    #[test]
+    fn far_or_non_finite_node_is_rejected() {
+        for bad in [1e300, f64::INFINITY, f64::NAN, -20.0] {
+            let mut m = two_cubes();
+            m.nodes[7].y = bad;
+            let e = m.check_valid().unwrap_err().to_string();
+            assert!(e.starts_with("node 7 has coordinate y = "), "{e}");
+            assert!(e.contains(&format!("{bad:e}")), "{e}");
+        }
+    }
+
+    #[test]
+    fn tangled_element_is_rejected_with_its_corner() {
+        let mut m = two_cubes();
+        // Swap two top nodes of element 1: a twisted (bow-tie) top face whose
+        // Jacobian is still positive at the centre.
+        let e1 = &mut m.elements[1];
+        e1.swap(6, 7);
+        m.check_orientation().unwrap();
+        let e = m.check_valid().unwrap_err();
+        let MeshError::NotPositive {
+            element, scaled_jacobian, ..
+        } = e
+        else {
+            panic!("{e}")
+        };
+        assert_eq!(element, 1);
+        assert!(scaled_jacobian <= 0.0);
+        assert!(e.to_string().starts_with("element 1 is inverted, tangled or degenerate"), "{e}");
+        // A collapsed edge (zero length) is degenerate.
+        let mut m = two_cubes();
+        m.nodes[1] = m.nodes[0];
+        let e = m.check_valid().unwrap_err().to_string();
+        assert!(e.starts_with("element 0 ") && e.contains("0.000"), "{e}");
     }
 
     #[test]
