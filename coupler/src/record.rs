@@ -22,6 +22,7 @@
 
 use crate::schemes::StepLog;
 use anyhow::Context;
+use base64::{engine::general_purpose::STANDARD, Engine as _};
 use interface::exchange::{Geometry, InterfaceDescription, InterfaceState, Observables, Role};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -87,50 +88,12 @@ pub fn log_time(t: f64) -> u64 {
 
 /// Base64 (standard alphabet, padded).
 pub fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
-        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
+    STANDARD.encode(bytes)
 }
 
-/// Inverse of [`base64`].
+/// Inverse of [`base64`]; `None` for text that is not padded standard base64.
 pub fn unbase64(s: &str) -> Option<Vec<u8>> {
-    let val = |c: u8| -> Option<u32> {
-        Some(match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' => 62,
-            b'/' => 63,
-            _ => return None,
-        } as u32)
-    };
-    let s = s.as_bytes();
-    if !s.len().is_multiple_of(4) {
-        return None;
-    }
-    let mut out = Vec::with_capacity(s.len() / 4 * 3);
-    for c in s.chunks(4) {
-        let pad = c.iter().rev().take_while(|&&b| b == b'=').count();
-        let mut n = 0u32;
-        for &b in &c[..4 - pad] {
-            n = n << 6 | val(b)?;
-        }
-        n <<= 6 * pad as u32;
-        let bytes = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
-        out.extend_from_slice(&bytes[..3 - pad]);
-    }
-    Some(out)
+    STANDARD.decode(s).ok()
 }
 
 /// The names of the PointCloud fields, in order (each a float64).
@@ -343,5 +306,8 @@ mod tests {
         }
         assert_eq!(base64(b"Man"), "TWFu");
         assert_eq!(base64(b"Ma"), "TWE=");
+        assert_eq!(base64(b"M"), "TQ==");
+        assert_eq!(unbase64("TWE"), None, "padding is required");
+        assert_eq!(unbase64("TW-="), None);
     }
 }
