@@ -1,9 +1,13 @@
 //! Import of hexahedral meshes from Gmsh `.msh` files, format 4.1, ASCII or
 //! binary.
 //!
-//! The `$Entities`, `$Nodes` and `$Elements` sections are parsed by the
-//! [`mshio`] crate; `$PhysicalNames` (text in both encodings, which `mshio`
-//! skips) is read here. Any other section is skipped.
+//! Read sections: `$MeshFormat`, `$PhysicalNames`, `$Entities` (for the
+//! physical groups of each entity), `$Nodes` and `$Elements`; any other
+//! section is skipped. A binary file (file type 1) must have 8-byte `size_t`
+//! (data size 8, as 64-bit Gmsh writes); both byte orders are read, told
+//! apart by the integer 1 after the header. Its `$Entities`, `$Nodes` and
+//! `$Elements` are binary with the same layout as in ASCII, and
+//! `$PhysicalNames` is text, as Gmsh writes it.
 //!
 //! * Volume elements must be 8-node hexahedra (Gmsh type 5, node order as
 //!   VTK and [`crate::hex8`]); any other volume element is an error.
@@ -17,39 +21,44 @@
 //!   node sets too. A group is named by `$PhysicalNames`, or
 //!   `physical_<dim>_<tag>` when it has no name.
 //! * Node tags may be sparse and in any order: nodes are numbered by
-//!   ascending tag, keeping only nodes used by a hexahedron.
-//! * The result passes [`HexMesh::check_valid`]: finite node coordinates of
-//!   a sane magnitude, and a positive scaled Jacobian at every element corner.
-//!   Parametric nodes (`Mesh.SaveParametric = 1`) are not supported.
+//!   ascending tag, keeping only nodes used by a hexahedron. Parametric
+//!   nodes (`Mesh.SaveParametric = 1`) are read; their parametric
+//!   coordinates are ignored.
+//! * The result passes [`HexMesh::check_valid`] (checked after mirrored
+//!   hexahedra are re-ordered): finite node coordinates of a sane magnitude
+//!   and a positive scaled Jacobian at every element corner.
 //!
-//! Errors name the file and, for malformed content, the line (ASCII) or the
-//! byte offset (binary); errors found after parsing name the Gmsh element or
-//! node tag.
+//! Limits: other format versions and binary files whose `size_t` is not 8
+//! bytes are refused; in an ASCII file each element must be on one line, as
+//! Gmsh writes it (other numbers may be laid out freely);
+//! `$PartitionedEntities` is skipped, so the physical groups of a
+//! partitioned mesh are lost.
+//!
+//! Malformed input is an error, never a panic; a count is checked against
+//! the bytes left in the file before anything is allocated for it. Errors
+//! name the file and where: `file:line` in an ASCII file, `file (byte N)`
+//! in a binary one; errors about a node or element also give its Gmsh tag.
 
 use crate::{generators::face_nodes, hex8, HexMesh, MeshError, Quad, Vec3};
-use mshio::error::MshParserErrorKind;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 use std::path::Path;
 
-/// Where in a file a syntax error was found.
+/// Where in a file something was found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Position {
-    /// 1-based line (ASCII files, and the text sections of binary files).
+    /// 1-based line of an ASCII file.
     Line(usize),
     /// Byte offset from the start of a binary file.
     Byte(usize),
-    /// Not known.
-    Unknown,
 }
 
 impl fmt::Display for Position {
-    /// The suffix after the file name: `:12`, ` (byte 345)` or nothing.
+    /// The suffix after the file name: `:12` or ` (byte 345)`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Position::Line(n) => write!(f, ":{n}"),
             Position::Byte(b) => write!(f, " (byte {b})"),
-            Position::Unknown => Ok(()),
         }
     }
 }
@@ -76,34 +85,26 @@ pub enum GmshError {
         message: String,
     },
     /// A volume element that is not an 8-node hexahedron.
-    #[error("{file}: element block {block} (entity {entity_dim} {entity_tag}): volume element type {element_type} ({name}) is not supported: only 8-node hexahedra (Gmsh type 5) can be imported; recombine the mesh into hexahedra (e.g. Mesh.RecombineAll = 1 with transfinite volumes) and save as format 4.1")]
+    #[error("{file}{at}: volume element type {element_type} ({name}) is not supported: only 8-node hexahedra (Gmsh type 5) can be imported; recombine the mesh into hexahedra (e.g. Mesh.RecombineAll = 1 with transfinite volumes) and save as format 4.1")]
     NonHexVolume {
         /// File name.
         file: String,
-        /// 1-based index of the element block in `$Elements`.
-        block: usize,
-        /// Dimension of the block's entity.
-        entity_dim: i32,
-        /// Tag of the block's entity.
-        entity_tag: i32,
+        /// The element block header.
+        at: Position,
         /// Gmsh element type number.
-        element_type: u32,
+        element_type: i32,
         /// Its name.
         name: &'static str,
     },
     /// A lower-dimensional element type that cannot belong to a hex mesh.
-    #[error("{file}: element block {block} (entity {entity_dim} {entity_tag}): element type {element_type} ({name}) is not supported: expected points (15), lines (1), quadrangles (3) or hexahedra (5)")]
+    #[error("{file}{at}: element type {element_type} ({name}) is not supported: expected points (15), lines (1), quadrangles (3) or hexahedra (5)")]
     UnsupportedElement {
         /// File name.
         file: String,
-        /// 1-based index of the element block in `$Elements`.
-        block: usize,
-        /// Dimension of the block's entity.
-        entity_dim: i32,
-        /// Tag of the block's entity.
-        entity_tag: i32,
+        /// The element block header.
+        at: Position,
         /// Gmsh element type number.
-        element_type: u32,
+        element_type: i32,
         /// Its name.
         name: &'static str,
     },
@@ -122,20 +123,24 @@ pub enum GmshError {
         file: String,
     },
     /// An element refers to a node tag absent from `$Nodes`.
-    #[error("{file}: element {element} refers to node tag {node}, which is not in $Nodes")]
+    #[error("{file}{at}: element {element} refers to node tag {node}, which is not in $Nodes")]
     UnknownNode {
         /// File name.
         file: String,
+        /// The element.
+        at: Position,
         /// Element tag.
         element: u64,
         /// Missing node tag.
         node: u64,
     },
     /// A hexahedron with zero volume.
-    #[error("{file}: hexahedron {element} is degenerate (Jacobian {jacobian:e} at its centre)")]
+    #[error("{file}{at}: hexahedron {element} is degenerate (Jacobian {jacobian:e} at its centre)")]
     Degenerate {
         /// File name.
         file: String,
+        /// The element.
+        at: Position,
         /// Element tag.
         element: u64,
         /// det(dx/dxi) at the centre.
@@ -143,10 +148,12 @@ pub enum GmshError {
     },
     /// A point or line of a physical group uses a node no hexahedron uses,
     /// or a quadrangle of a physical group is not a boundary face.
-    #[error("{file}: {what} {element} of physical group \"{group}\" is not on the hexahedral mesh{detail}")]
+    #[error("{file}{at}: {what} {element} of physical group \"{group}\" is not on the hexahedral mesh{detail}")]
     NotOnMesh {
         /// File name.
         file: String,
+        /// The element.
+        at: Position,
         /// "point", "line" or "quadrangle".
         what: &'static str,
         /// Element tag.
@@ -157,10 +164,12 @@ pub enum GmshError {
         detail: &'static str,
     },
     /// The mesh parses but is not usable (see [`HexMesh::check_valid`]).
-    #[error("{file}: {source}{gmsh}")]
+    #[error("{file}{at}: {source}{gmsh}")]
     Invalid {
         /// File name.
         file: String,
+        /// The offending node's coordinates or element.
+        at: Position,
         /// What is wrong, with 0-based node and element indices.
         source: MeshError,
         /// The offending node or element by its Gmsh tag, ` [Gmsh ... N]`.
@@ -187,549 +196,500 @@ pub fn parse_msh(text: &str, file: &str) -> Result<HexMesh, GmshError> {
 /// Parses the content of a Gmsh 4.1 mesh, ASCII or binary; `file` names it
 /// in errors.
 pub fn parse_msh_bytes(bytes: &[u8], file: &str) -> Result<HexMesh, GmshError> {
-    let syntax = |at: Position, message: String| GmshError::Syntax {
-        file: file.to_string(),
-        at,
-        message,
+    let mut reader = Reader {
+        file,
+        bytes,
+        pos: 0,
+        binary: None,
     };
-    let layout = Layout::scan(bytes).map_err(|(at, m)| syntax(at, m))?;
-    let names = match layout.physical_names {
-        Some(start) => physical_names(bytes, start).map_err(|(at, m)| syntax(at, m))?,
-        None => BTreeMap::new(),
-    };
-    let buf = layout.patched(bytes);
-    let input = &buf[layout.start..];
-    // mshio 0.4 still has `unimplemented!` and unchecked arithmetic on some
-    // malformed input; a bad file must be an error, not a crash.
-    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        mshio::parse_msh_bytes(input).map_err(|e| describe(&e, &buf, layout.binary))
-    }));
-    let msh = match parsed {
-        Ok(Ok(msh)) => msh,
-        Ok(Err((at, m))) => return Err(syntax(at, m)),
-        Err(panic) => {
-            let why = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("unknown cause");
-            return Err(syntax(Position::Unknown, format!("malformed Gmsh file ({why})")));
+    let raw = reader.sections()?;
+    build(&reader, raw)
+}
+
+/// (name, dimension, nodes if supported else 0) of a Gmsh element type.
+fn element_info(t: i32) -> (&'static str, u8, usize) {
+    match t {
+        1 => ("2-node line", 1, 2),
+        2 => ("3-node triangle", 2, 0),
+        3 => ("4-node quadrangle", 2, 4),
+        4 => ("4-node tetrahedron", 3, 0),
+        5 => ("8-node hexahedron", 3, 8),
+        6 => ("6-node prism", 3, 0),
+        7 => ("5-node pyramid", 3, 0),
+        8 => ("3-node line", 1, 0),
+        9 => ("6-node triangle", 2, 0),
+        10 => ("9-node quadrangle", 2, 0),
+        11 => ("10-node tetrahedron", 3, 0),
+        12 => ("27-node hexahedron", 3, 0),
+        13 => ("18-node prism", 3, 0),
+        14 => ("14-node pyramid", 3, 0),
+        15 => ("1-node point", 0, 1),
+        16 => ("8-node quadrangle", 2, 0),
+        17 => ("20-node hexahedron", 3, 0),
+        18 => ("15-node prism", 3, 0),
+        19 => ("13-node pyramid", 3, 0),
+        _ => ("unknown type", 255, 0),
+    }
+}
+
+/// A number as Gmsh stores it: a text token in an ASCII file, its bytes in
+/// the file's byte order in a binary one.
+trait Number: std::str::FromStr {
+    /// Size in a binary file.
+    const BYTES: usize;
+    /// The value of exactly `BYTES` bytes.
+    fn from_bytes(b: &[u8], little_endian: bool) -> Self;
+}
+
+macro_rules! number {
+    ($($t:ty),*) => {$(
+        impl Number for $t {
+            const BYTES: usize = std::mem::size_of::<$t>();
+            fn from_bytes(b: &[u8], little_endian: bool) -> Self {
+                let mut a = [0; std::mem::size_of::<$t>()];
+                a.copy_from_slice(b);
+                if little_endian { <$t>::from_le_bytes(a) } else { <$t>::from_be_bytes(a) }
+            }
         }
-    };
-    from_msh(msh, names, &layout, file)
+    )*};
 }
+// Gmsh's int, size_t (8 bytes, checked in $MeshFormat) and double.
+number!(i32, u64, f64);
 
-/// What the Gmsh header says and where the sections that need attention are,
-/// found before `mshio` parses the file.
-struct Layout {
-    /// Offset of the `$MeshFormat` line.
-    start: usize,
-    binary: bool,
-    /// Offset of the line after `$PhysicalNames`, and its line number.
-    physical_names: Option<(usize, usize)>,
-    /// Line of the `$Nodes` count line (ASCII).
-    nodes_line: usize,
-    /// Where `maxNodeTag` of the `$Nodes` header must be rewritten, and with what.
-    patch: Option<(std::ops::Range<usize>, Vec<u8>)>,
-    /// The rewritten `maxNodeTag`, to confirm mshio read the patched header.
-    patched_max: Option<u64>,
-}
-
-/// Lines of `bytes`: (1-based number, offset of the line start, offset of
-/// the next line, content without surrounding whitespace). In a binary file
-/// the binary data splits into meaningless "lines"; only exact section-header
-/// lines are used.
-fn lines(bytes: &[u8]) -> impl Iterator<Item = (usize, usize, usize, &[u8])> {
-    let mut offset = 0;
-    bytes.split(|&b| b == b'\n').enumerate().map(move |(i, l)| {
-        let start = offset;
-        offset += l.len() + 1;
-        (i + 1, start, offset, l.trim_ascii())
-    })
-}
-
-/// The line containing byte `offset`.
-fn line_of(bytes: &[u8], offset: usize) -> usize {
-    1 + bytes[..offset.min(bytes.len())].iter().filter(|&&b| b == b'\n').count()
-}
-
-/// The whitespace-free token at `offset`, for messages ("end of file" at the end).
-fn token_at(bytes: &[u8], offset: usize) -> String {
-    let rest = &bytes[offset.min(bytes.len())..];
-    let rest = &rest[rest.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(rest.len())..];
-    if rest.is_empty() {
+/// A token for messages, quoted and shortened; "end of file" if empty.
+fn shown(t: &[u8]) -> String {
+    if t.is_empty() {
         return "end of file".into();
     }
-    let end = rest.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(rest.len()).min(24);
-    format!("\"{}\"", String::from_utf8_lossy(&rest[..end]))
+    format!("\"{}\"", String::from_utf8_lossy(&t[..t.len().min(40)]))
 }
 
-/// The next `n` whitespace-separated tokens from `offset`, as byte ranges.
-fn tokens_from(bytes: &[u8], mut offset: usize, n: usize) -> Vec<std::ops::Range<usize>> {
-    let mut out = Vec::with_capacity(n);
-    while out.len() < n {
-        while offset < bytes.len() && bytes[offset].is_ascii_whitespace() {
-            offset += 1;
+/// An element as read: where it starts, its tag, entity and node tags.
+struct Element<N> {
+    at: usize,
+    tag: u64,
+    entity: (i32, i32),
+    nodes: N,
+}
+
+/// What the sections hold, before the mesh is built.
+#[derive(Default)]
+struct Raw {
+    /// Physical group (dim, tag) -> name.
+    names: BTreeMap<(i32, i32), String>,
+    /// Entity (dim, tag) -> its physical groups.
+    groups: HashMap<(i32, i32), Vec<i32>>,
+    /// Node tag -> coordinates and the offset where they start.
+    nodes: BTreeMap<u64, (Vec3, usize)>,
+    hexes: Vec<Element<[u64; 8]>>,
+    /// Points, lines and quadrangles, for the physical groups.
+    others: Vec<Element<Vec<u64>>>,
+}
+
+/// A cursor over the file; numbers are text until `$MeshFormat` says binary.
+struct Reader<'a> {
+    file: &'a str,
+    bytes: &'a [u8],
+    pos: usize,
+    /// `Some(little_endian)` in a binary file.
+    binary: Option<bool>,
+}
+
+impl<'a> Reader<'a> {
+    /// The position of byte `offset` as errors give it.
+    fn at(&self, offset: usize) -> Position {
+        match self.binary {
+            Some(_) => Position::Byte(offset),
+            None => Position::Line(1 + self.bytes[..offset.min(self.bytes.len())].iter().filter(|&&b| b == b'\n').count()),
         }
-        let start = offset;
-        while offset < bytes.len() && !bytes[offset].is_ascii_whitespace() {
-            offset += 1;
-        }
-        if start == offset {
-            break;
-        }
-        out.push(start..offset);
     }
-    out
-}
 
-type Located = (Position, String);
-
-impl Layout {
-    fn scan(bytes: &[u8]) -> Result<Layout, Located> {
-        let mut it = lines(bytes).filter(|l| !l.3.is_empty());
-        let (n, start, _, first) = it
-            .next()
-            .ok_or((Position::Line(1), "empty file, expected $MeshFormat".to_string()))?;
-        if first != b"$MeshFormat" {
-            let found = String::from_utf8_lossy(&first[..first.len().min(40)]);
-            return Err((Position::Line(n), format!("expected $MeshFormat first, found \"{found}\"")));
+    fn error(&self, offset: usize, message: impl Into<String>) -> GmshError {
+        GmshError::Syntax {
+            file: self.file.to_string(),
+            at: self.at(offset),
+            message: message.into(),
         }
-        let (n, _, hend, h) = it
-            .next()
-            .ok_or((Position::Line(n), "unexpected end of file in $MeshFormat".to_string()))?;
-        let h = std::str::from_utf8(h).unwrap_or("");
-        let t: Vec<&str> = h.split_whitespace().collect();
-        let at = Position::Line(n);
-        let version = t.first().copied().unwrap_or("");
+    }
+
+    fn skip_space(&mut self) {
+        while self.bytes.get(self.pos).is_some_and(u8::is_ascii_whitespace) {
+            self.pos += 1;
+        }
+    }
+
+    /// The offset of the next number (past whitespace in an ASCII file).
+    fn mark(&mut self) -> usize {
+        if self.binary.is_none() {
+            self.skip_space();
+        }
+        self.pos
+    }
+
+    /// The next whitespace-delimited token and its offset; empty at the end.
+    fn token(&mut self) -> (usize, &'a [u8]) {
+        self.skip_space();
+        let start = self.pos;
+        while self.bytes.get(self.pos).is_some_and(|b| !b.is_ascii_whitespace()) {
+            self.pos += 1;
+        }
+        (start, &self.bytes[start..self.pos])
+    }
+
+    /// Consumes the rest of a section header line, and nothing more: binary
+    /// data may start with whitespace bytes.
+    fn end_line(&mut self) {
+        let rest = &self.bytes[self.pos..];
+        self.pos += rest.iter().position(|&b| b == b'\n').map_or(rest.len(), |i| i + 1);
+    }
+
+    /// The next non-blank line of text (also in a binary file), trimmed, and
+    /// its offset.
+    fn line(&mut self, what: &str) -> Result<(usize, &'a str), GmshError> {
+        self.skip_space();
+        let start = self.pos;
+        let rest = &self.bytes[start..];
+        let len = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
+        self.pos = (start + len + 1).min(self.bytes.len());
+        match std::str::from_utf8(&rest[..len]).map(str::trim) {
+            Ok("") => Err(self.error(start, format!("unexpected end of file, expected {what}"))),
+            Ok(l) => Ok((start, l)),
+            Err(_) => Err(self.error(start, format!("expected {what}, found non-text bytes"))),
+        }
+    }
+
+    /// The next number.
+    fn num<T: Number>(&mut self, what: &str) -> Result<T, GmshError> {
+        let Some(little) = self.binary else {
+            let (at, t) = self.token();
+            let value = std::str::from_utf8(t).ok().and_then(|s| s.parse().ok());
+            return value.ok_or_else(|| self.error(at, format!("expected {what}, found {}", shown(t))));
+        };
+        let b = self.bytes.get(self.pos..self.pos + T::BYTES);
+        let b = b.ok_or_else(|| self.error(self.pos, format!("unexpected end of file, expected {what}")))?;
+        self.pos += T::BYTES;
+        Ok(T::from_bytes(b, little))
+    }
+
+    /// An entity dimension, 0 to 3.
+    fn dim(&mut self) -> Result<i32, GmshError> {
+        let at = self.mark();
+        match self.num("entity dimension")? {
+            d @ 0..=3 => Ok(d),
+            d => Err(self.error(at, format!("entity dimension {d} is not 0, 1, 2 or 3"))),
+        }
+    }
+
+    /// A count of items of at least `values` numbers (`bytes` bytes in a
+    /// binary file), checked against the rest of the file before anything
+    /// is allocated for them.
+    fn count(&mut self, what: &str, values: usize, bytes: usize) -> Result<usize, GmshError> {
+        let at = self.mark();
+        let n: u64 = self.num(what)?;
+        let left = self.bytes.len() - self.pos;
+        let most = left / if self.binary.is_some() { bytes } else { values };
+        if n > most as u64 {
+            let message = format!("{what} is {n}, but the {left} bytes left in the file hold at most {most} (is it cut short?)");
+            return Err(self.error(at, message));
+        }
+        Ok(n as usize)
+    }
+
+    /// The header of `$Nodes` and `$Elements`: its offset, the number of
+    /// blocks and of items (the tag range is not needed).
+    fn section_header(&mut self, item: &str) -> Result<(usize, u64, u64), GmshError> {
+        let at = self.mark();
+        let blocks = self.num(&format!("number of {item} blocks"))?;
+        let total = self.num(&format!("number of {item}s"))?;
+        for what in ["minimum", "maximum"] {
+            self.num::<u64>(&format!("{what} {item} tag"))?;
+        }
+        Ok((at, blocks, total))
+    }
+
+    /// The start of a block of nodes or elements: its offset, its entity
+    /// (dim, tag) and the int that follows (parametric flag, element type).
+    fn block_header(&mut self, what: &str) -> Result<(usize, (i32, i32), i32), GmshError> {
+        let at = self.mark();
+        let dim = self.dim()?;
+        let entity = (dim, self.num("entity tag")?);
+        Ok((at, entity, self.num(what)?))
+    }
+
+    fn expect_end(&mut self, section: &str) -> Result<(), GmshError> {
+        let (at, t) = self.token();
+        if t != format!("$End{section}").as_bytes() {
+            let hint = format!(" (does a count in ${section} match the entries that follow it?)");
+            let hint = if section == "MeshFormat" { "" } else { &hint };
+            return Err(self.error(at, format!("expected $End{section}, found {}{hint}", shown(t))));
+        }
+        Ok(())
+    }
+
+    fn sections(&mut self) -> Result<Raw, GmshError> {
+        let (at, t) = self.token();
+        if t != b"$MeshFormat" {
+            return Err(self.error(at, format!("expected $MeshFormat first, found {}", shown(t))));
+        }
+        self.end_line();
+        self.mesh_format()?;
+        let mut raw = Raw::default();
+        let (mut seen_nodes, mut seen_elements) = (false, false);
+        loop {
+            let (at, t) = self.token();
+            if t.is_empty() {
+                break;
+            }
+            let Some(section) = t.strip_prefix(b"$") else {
+                return Err(self.error(at, format!("expected a section header such as $Nodes, found {}", shown(t))));
+            };
+            self.end_line();
+            match section {
+                b"PhysicalNames" => self.physical_names(&mut raw.names)?,
+                b"Entities" => self.entities(&mut raw.groups)?,
+                b"Nodes" if !seen_nodes => {
+                    self.nodes(&mut raw.nodes)?;
+                    seen_nodes = true;
+                }
+                b"Elements" if !seen_elements => {
+                    self.elements(&mut raw)?;
+                    seen_elements = true;
+                }
+                b"MeshFormat" | b"Nodes" | b"Elements" => return Err(self.error(at, format!("a second {} section", shown(t)))),
+                _ => self.skip_section(section)?,
+            }
+        }
+        let file = self.file.to_string();
+        if !seen_nodes {
+            return Err(GmshError::MissingSection { file, section: "Nodes" });
+        }
+        if !seen_elements {
+            return Err(GmshError::MissingSection { file, section: "Elements" });
+        }
+        Ok(raw)
+    }
+
+    fn skip_section(&mut self, name: &[u8]) -> Result<(), GmshError> {
+        let end = [b"\n$End", name].concat();
+        // From the header's line break, so that an empty section is found.
+        let from = self.pos.saturating_sub(1);
+        match self.bytes[from..].windows(end.len()).position(|w| w == end) {
+            Some(i) => {
+                self.pos = from + i + end.len();
+                Ok(())
+            }
+            None => Err(self.error(self.bytes.len(), format!("unexpected end of file, expected {}", shown(&end[1..])))),
+        }
+    }
+
+    fn mesh_format(&mut self) -> Result<(), GmshError> {
+        let (at, l) = self.line("version, file type and data size")?;
+        let mut t = l.split_whitespace();
+        let (version, file_type, size) = (t.next().unwrap_or(""), t.next(), t.next());
         if version.parse::<f64>() != Ok(4.1) {
-            return Err((
+            return Err(self.error(
                 at,
                 format!("Gmsh format version \"{version}\" is not supported: save the mesh as version 4.1 (Mesh.MshFileVersion = 4.1)"),
             ));
         }
-        let binary = match t.get(1).copied() {
-            Some("0") => false,
-            Some("1") => true,
+        match file_type {
+            Some("0") => {}
+            Some("1") if size == Some("8") => {
+                let one = self.bytes.get(self.pos..self.pos + 4).unwrap_or_default();
+                self.binary = Some(match one {
+                    [1, 0, 0, 0] => true,
+                    [0, 0, 0, 1] => false,
+                    _ => return Err(self.error(self.pos, "binary header: the endianness marker (the int 1) is missing")),
+                });
+                self.pos += 4;
+            }
+            Some("1") => {
+                let size = size.unwrap_or("(missing)");
+                return Err(self.error(at, format!("binary data size {size} is not supported: only 8 (64-bit size_t)")));
+            }
             other => {
-                return Err((
-                    at,
-                    format!("expected file type 0 (ASCII) or 1 (binary), found \"{}\"", other.unwrap_or("")),
-                ))
-            }
-        };
-        let size_t: usize = match t.get(2).and_then(|s| s.parse().ok()) {
-            Some(s @ (4 | 8)) => s,
-            Some(s) if !binary && s < 256 => s,
-            _ => {
-                return Err((
-                    at,
-                    format!(
-                        "expected data size 8 (sizeof(size_t)), found \"{}\"",
-                        t.get(2).copied().unwrap_or("")
-                    ),
-                ))
-            }
-        };
-        // Binary: the header line is followed by the integer 1 in the file's byte order.
-        let little = if binary {
-            let p = hend;
-            let one: [u8; 4] = bytes
-                .get(p..p + 4)
-                .and_then(|s| s.try_into().ok())
-                .ok_or((Position::Byte(p), "binary header: missing the endianness marker".to_string()))?;
-            match (i32::from_le_bytes(one), i32::from_be_bytes(one)) {
-                (1, _) => true,
-                (_, 1) => false,
-                _ => return Err((Position::Byte(p), "binary header: the endianness marker is not 1".to_string())),
-            }
-        } else {
-            true
-        };
-
-        let mut layout = Layout {
-            start,
-            binary,
-            physical_names: None,
-            nodes_line: n,
-            patch: None,
-            patched_max: None,
-        };
-        // Gmsh writes `$PhysicalNames` (always text) before the binary
-        // sections; in a binary file only look there, where no binary data
-        // can masquerade as a section header.
-        let mut in_binary = false;
-        let (mut nodes, mut elements) = (None, None);
-        for (n, _, end, l) in lines(bytes) {
-            match l {
-                b"$PhysicalNames" if !in_binary && layout.physical_names.is_none() => layout.physical_names = Some((end, n + 1)),
-                b"$Nodes" if nodes.is_none() => nodes = Some((n, end)),
-                b"$Elements" if elements.is_none() => elements = Some((n, end)),
-                _ => {}
-            }
-            if binary && matches!(l, b"$Entities" | b"$PartitionedEntities" | b"$Nodes" | b"$Elements") {
-                in_binary = true;
+                let found = other.unwrap_or("");
+                return Err(self.error(at, format!("expected file type 0 (ASCII) or 1 (binary), found \"{found}\"")));
             }
         }
-        // The four size_t of a section header: (count of blocks, count, min tag, max tag).
-        let header = |p: usize| -> Option<([u64; 4], Vec<std::ops::Range<usize>>)> {
-            let mut v = [0u64; 4];
-            let mut ranges = Vec::with_capacity(4);
-            for (k, x) in v.iter_mut().enumerate() {
-                if binary {
-                    let r = p + k * size_t..p + (k + 1) * size_t;
-                    let b = bytes.get(r.clone())?;
-                    let mut w = [0u8; 8];
-                    if little {
-                        w[..size_t].copy_from_slice(b);
-                        *x = u64::from_le_bytes(w);
-                    } else {
-                        w[8 - size_t..].copy_from_slice(b);
-                        *x = u64::from_be_bytes(w);
+        self.expect_end("MeshFormat")
+    }
+
+    fn physical_names(&mut self, names: &mut BTreeMap<(i32, i32), String>) -> Result<(), GmshError> {
+        let (at, l) = self.line("number of physical names")?;
+        let count: u64 = l
+            .parse()
+            .map_err(|_| self.error(at, format!("expected number of physical names, found \"{l}\"")))?;
+        // Each name takes a line: a bad count ends at the end of the file.
+        for _ in 0..count {
+            let (at, l) = self.line("a physical name")?;
+            let bad = |what: &str| self.error(at, format!("expected {what}, found \"{l}\""));
+            let split = |s: &'a str| s.split_once(char::is_whitespace).unwrap_or((s, ""));
+            let (dim, rest) = split(l);
+            let (tag, rest) = split(rest.trim_start());
+            let dim = dim.parse().map_err(|_| bad("physical dimension"))?;
+            let tag = tag.parse().map_err(|_| bad("physical tag"))?;
+            let name = rest.trim().strip_prefix('"').and_then(|r| r.strip_suffix('"'));
+            names.insert((dim, tag), name.ok_or_else(|| bad("a quoted physical name"))?.to_string());
+        }
+        self.expect_end("PhysicalNames")
+    }
+
+    fn entities(&mut self, groups: &mut HashMap<(i32, i32), Vec<i32>>) -> Result<(), GmshError> {
+        let mut counts = [0u64; 4];
+        for c in &mut counts {
+            *c = self.num("number of entities")?;
+        }
+        // Each entity is read before the next: a bad count soon hits the end.
+        for (dim, count) in (0..).zip(counts) {
+            for _ in 0..count {
+                let tag = self.num("entity tag")?;
+                for _ in 0..if dim == 0 { 3 } else { 6 } {
+                    self.num::<f64>("entity coordinate")?;
+                }
+                let n = self.count("number of physical tags", 1, 4)?;
+                let mut phys = Vec::with_capacity(n);
+                for _ in 0..n {
+                    phys.push(self.num("physical tag")?);
+                }
+                if dim > 0 {
+                    for _ in 0..self.count("number of bounding entities", 1, 4)? {
+                        self.num::<i32>("bounding entity tag")?;
                     }
-                    ranges.push(r);
+                }
+                groups.insert((dim, tag), phys);
+            }
+        }
+        self.expect_end("Entities")
+    }
+
+    fn nodes(&mut self, nodes: &mut BTreeMap<u64, (Vec3, usize)>) -> Result<(), GmshError> {
+        let (header, blocks, total) = self.section_header("node")?;
+        for _ in 0..blocks {
+            let (at, (dim, _), parametric) = self.block_header("parametric flag")?;
+            let per = 3 + match parametric {
+                0 => 0,
+                1 => dim as usize,
+                p => return Err(self.error(at, format!("node block: expected parametric flag 0 or 1, found {p}"))),
+            };
+            let n = self.count("number of nodes in block", 1 + per, 8 * (1 + per))?;
+            // Tags first, then coordinates; in ASCII any whitespace layout.
+            let mut tags = Vec::with_capacity(n);
+            for _ in 0..n {
+                tags.push((self.mark(), self.num::<u64>("node tag")?));
+            }
+            for (at, tag) in tags {
+                let coords = self.mark();
+                let mut x = [0.0; 3];
+                for v in &mut x {
+                    *v = self.num("node coordinate")?;
+                }
+                for _ in 3..per {
+                    self.num::<f64>("parametric coordinate")?;
+                }
+                if nodes.insert(tag, (Vec3::from(x), coords)).is_some() {
+                    return Err(self.error(at, format!("node tag {tag} appears twice")));
+                }
+            }
+        }
+        if nodes.len() as u64 != total {
+            return Err(self.error(header, format!("$Nodes announces {total} nodes, its blocks hold {}", nodes.len())));
+        }
+        self.expect_end("Nodes")
+    }
+
+    fn elements(&mut self, raw: &mut Raw) -> Result<(), GmshError> {
+        let (header, blocks, total) = self.section_header("element")?;
+        let mut read = 0u64;
+        for _ in 0..blocks {
+            let (block, entity, element_type) = self.block_header("element type")?;
+            let dim = entity.0;
+            let (name, type_dim, nn) = element_info(element_type);
+            if nn == 0 || (dim == 3 && nn != 8) {
+                let (file, at) = (self.file.to_string(), self.at(block));
+                return Err(if type_dim == 3 || dim == 3 {
+                    GmshError::NonHexVolume {
+                        file,
+                        at,
+                        element_type,
+                        name,
+                    }
                 } else {
-                    let r = tokens_from(bytes, if k == 0 { p } else { ranges[k - 1].end }, 1).pop()?;
-                    *x = std::str::from_utf8(&bytes[r.clone()]).ok()?.parse().ok()?;
-                    ranges.push(r);
-                }
-            }
-            Some((v, ranges))
-        };
-        let at = |n: usize, p: usize| if binary { Position::Byte(p) } else { Position::Line(n + 1) };
-        // mshio computes `count - 1` unchecked: a zero count would overflow.
-        if let Some((n, p)) = elements {
-            if let Some(([_, 0, _, _], _)) = header(p) {
-                return Err((at(n, p), "$Elements holds no elements".into()));
-            }
-        }
-        if let Some((n, p)) = nodes {
-            layout.nodes_line = n + 1;
-            if let Some(([_, count, min, max], ranges)) = header(p) {
-                if count == 0 {
-                    return Err((at(n, p), "$Nodes holds no nodes".into()));
-                }
-                // mshio keeps the node tags only when they are sparse
-                // (max - min > count - 1) and otherwise assumes they run
-                // min, min + 1, ... in file order, which dense tags written
-                // out of order break. A larger max tag makes it keep them.
-                if min >= 1 && max >= min && max - min < count {
-                    let new = min.checked_add(count).filter(|&m| size_t == 8 || m <= u32::MAX as u64);
-                    let new = new.ok_or((at(n, p), format!("node tags {min}..{max} are too large")))?;
-                    let bytes = if !binary {
-                        new.to_string().into_bytes()
-                    } else if little {
-                        new.to_le_bytes()[..size_t].to_vec()
-                    } else {
-                        new.to_be_bytes()[8 - size_t..].to_vec()
-                    };
-                    layout.patch = Some((ranges[3].clone(), bytes));
-                    layout.patched_max = Some(new);
-                }
-            }
-        }
-        Ok(layout)
-    }
-
-    /// Where `$Nodes` errors found after parsing are reported.
-    fn nodes_at(&self) -> Position {
-        if self.binary {
-            Position::Unknown
-        } else {
-            Position::Line(self.nodes_line)
-        }
-    }
-
-    /// The file content for mshio, with the `$Nodes` header patched.
-    fn patched<'a>(&self, bytes: &'a [u8]) -> std::borrow::Cow<'a, [u8]> {
-        match &self.patch {
-            None => bytes.into(),
-            Some((range, new)) => {
-                let mut v = Vec::with_capacity(bytes.len() + new.len());
-                v.extend_from_slice(&bytes[..range.start]);
-                v.extend_from_slice(new);
-                v.extend_from_slice(&bytes[range.end..]);
-                v.into()
-            }
-        }
-    }
-}
-
-/// Turns an mshio error into a position and a message: the chain of what was
-/// being parsed, what went wrong, and (ASCII) the token there.
-fn describe(e: &mshio::MshParserError<&[u8]>, buf: &[u8], binary: bool) -> Located {
-    let offset_of = |rest: &[u8]| (rest.as_ptr() as usize).saturating_sub(buf.as_ptr() as usize).min(buf.len());
-    let msh: Vec<&(&[u8], MshParserErrorKind)> = e.filter_msh_errors().collect();
-    // The innermost Gmsh-level entry says where the offending item starts;
-    // the innermost entry of all is where parsing stopped.
-    let offset = msh
-        .first()
-        .copied()
-        .or(e.backtrace.first())
-        .map_or(buf.len(), |(rest, _)| offset_of(rest));
-    let mut parts: Vec<String> = msh.iter().rev().filter_map(|(_, k)| k.context().map(str::to_string)).collect();
-    if let Some((_, k)) = msh.iter().find(|(_, k)| k.context().is_none()) {
-        parts.push(k.to_string().trim_end_matches('.').to_string());
-    }
-    if binary {
-        if parts.is_empty() {
-            parts.push("malformed content".into());
-        }
-        return (Position::Byte(offset), parts.join(": "));
-    }
-    if parts.is_empty() {
-        // Typically a count that does not match what follows it.
-        let section = buf[..offset]
-            .split(|&b| b == b'\n')
-            .rev()
-            .map(<[u8]>::trim_ascii)
-            .find(|l| l.starts_with(b"$"))
-            .map_or("the file".into(), |l| String::from_utf8_lossy(l).into_owned());
-        parts.push(format!(
-            "unexpected content in {section} (does a count match the entries that follow it?)"
-        ));
-    }
-    // Name what an element must look like: the block header gives its type.
-    if msh.iter().any(|(_, k)| *k == MshParserErrorKind::InvalidElementDefinition) {
-        let block = msh
-            .iter()
-            .find(|(_, k)| k.context().is_some_and(|c| c.starts_with("element entity block")));
-        let etype = block.and_then(|(rest, _)| {
-            let t = tokens_from(buf, offset_of(rest), 3).pop()?;
-            std::str::from_utf8(&buf[t]).ok()?.parse::<u32>().ok()
-        });
-        if let Some((name, Some(nodes), _)) = etype.map(element_info) {
-            parts.push(format!("expected an element tag and {nodes} node tags per {name}"));
-        }
-    }
-    (
-        Position::Line(line_of(buf, offset)),
-        format!("{} (at {})", parts.join(": "), token_at(buf, offset)),
-    )
-}
-
-/// Parses `$PhysicalNames` from `(offset, line)` of its first content line.
-fn physical_names(bytes: &[u8], (offset, first): (usize, usize)) -> Result<BTreeMap<(i32, i32), String>, Located> {
-    let mut it = lines(&bytes[offset.min(bytes.len())..])
-        .map(|(n, _, _, l)| (n + first - 1, l))
-        .filter(|l| !l.1.is_empty());
-    let mut next = |what: &str| -> Result<(usize, &str), Located> {
-        let (n, l) = it.next().ok_or((
-            Position::Line(line_of(bytes, bytes.len())),
-            format!("unexpected end of file, expected {what}"),
-        ))?;
-        let s = std::str::from_utf8(l).map_err(|_| (Position::Line(n), format!("expected {what}, found non-text bytes")))?;
-        Ok((n, s))
-    };
-    let (n, l) = next("number of physical names")?;
-    let count: usize = l
-        .parse()
-        .map_err(|_| (Position::Line(n), format!("expected number of physical names, found \"{l}\"")))?;
-    let mut names = BTreeMap::new();
-    for _ in 0..count {
-        let (n, l) = next("a physical name")?;
-        let bad = |what: &str| (Position::Line(n), format!("expected {what}, found \"{l}\""));
-        let mut it = l.splitn(3, char::is_whitespace);
-        let dim: i32 = it.next().and_then(|t| t.parse().ok()).ok_or_else(|| bad("physical dimension"))?;
-        let tag: i32 = it.next().and_then(|t| t.parse().ok()).ok_or_else(|| bad("physical tag"))?;
-        let name = it
-            .next()
-            .map(str::trim)
-            .and_then(|r| r.strip_prefix('"'))
-            .and_then(|r| r.strip_suffix('"'))
-            .ok_or_else(|| bad("dimension, tag and a quoted physical name"))?;
-        names.insert((dim, tag), name.to_string());
-    }
-    let (n, l) = next("$EndPhysicalNames")?;
-    if l != "$EndPhysicalNames" {
-        return Err((Position::Line(n), format!("expected $EndPhysicalNames, found \"{l}\"")));
-    }
-    Ok(names)
-}
-
-fn element_info(t: u32) -> (&'static str, Option<usize>, u8) {
-    // (name, node count, dimension)
-    match t {
-        1 => ("2-node line", Some(2), 1),
-        2 => ("3-node triangle", Some(3), 2),
-        3 => ("4-node quadrangle", Some(4), 2),
-        4 => ("4-node tetrahedron", Some(4), 3),
-        5 => ("8-node hexahedron", Some(8), 3),
-        6 => ("6-node prism", Some(6), 3),
-        7 => ("5-node pyramid", Some(5), 3),
-        8 => ("3-node line", Some(3), 1),
-        9 => ("6-node triangle", Some(6), 2),
-        10 => ("9-node quadrangle", Some(9), 2),
-        11 => ("10-node tetrahedron", Some(10), 3),
-        12 => ("27-node hexahedron", Some(27), 3),
-        13 => ("18-node prism", Some(18), 3),
-        14 => ("14-node pyramid", Some(14), 3),
-        15 => ("1-node point", Some(1), 0),
-        16 => ("8-node quadrangle", Some(8), 2),
-        17 => ("20-node hexahedron", Some(20), 3),
-        18 => ("15-node prism", Some(15), 3),
-        19 => ("13-node pyramid", Some(13), 3),
-        _ => ("higher-order or special element", None, 255),
-    }
-}
-
-/// A hexahedron as read: (element tag, (entity dim, entity tag), node tags).
-type RawHex = (u64, (i32, i32), [u64; 8]);
-
-/// A lower-dimensional element kept for the physical groups.
-struct Tagged {
-    tag: u64,
-    entity: (i32, i32),
-    nodes: Vec<u64>,
-}
-
-/// Collects what the mesh needs from mshio's representation.
-fn from_msh(
-    msh: mshio::MshFile<u64, i32, f64>,
-    names: BTreeMap<(i32, i32), String>,
-    layout: &Layout,
-    file: &str,
-) -> Result<HexMesh, GmshError> {
-    let syntax = |at: Position, message: String| GmshError::Syntax {
-        file: file.to_string(),
-        at,
-        message,
-    };
-    let mut entity_groups: HashMap<(i32, i32), Vec<i32>> = HashMap::new();
-    if let Some(e) = &msh.data.entities {
-        let points = e.points.iter().map(|x| (0, x.tag, &x.physical_tags));
-        let curves = e.curves.iter().map(|x| (1, x.tag, &x.physical_tags));
-        let surfaces = e.surfaces.iter().map(|x| (2, x.tag, &x.physical_tags));
-        let volumes = e.volumes.iter().map(|x| (3, x.tag, &x.physical_tags));
-        for (dim, tag, phys) in points.chain(curves).chain(surfaces).chain(volumes) {
-            entity_groups.insert((dim, tag), phys.clone());
-        }
-    }
-
-    let Some(section) = msh.data.nodes else {
-        return Err(GmshError::MissingSection {
-            file: file.into(),
-            section: "Nodes",
-        });
-    };
-    if layout.patched_max.is_some_and(|m| m != section.max_node_tag) {
-        // Binary data that happened to look like a `$Nodes` line.
-        return Err(syntax(Position::Unknown, "could not locate the $Nodes header".into()));
-    }
-    let mut nodes: BTreeMap<u64, Vec3> = BTreeMap::new();
-    let mut next_tag = section.min_node_tag;
-    for (b, block) in section.node_blocks.iter().enumerate() {
-        let tags: Vec<u64> = match &block.node_tags {
-            Some(map) => {
-                let mut tags = vec![None; block.nodes.len()];
-                for (&tag, &i) in map {
-                    tags[i] = Some(tag);
-                }
-                tags.into_iter()
-                    .collect::<Option<_>>()
-                    .ok_or_else(|| syntax(layout.nodes_at(), format!("node block {} lists a node tag twice", b + 1)))?
-            }
-            // Tags min, min + 1, ... in file order (mshio's reading of dense tags).
-            None => (next_tag..next_tag + block.nodes.len() as u64).collect(),
-        };
-        next_tag += block.nodes.len() as u64;
-        for (tag, p) in tags.into_iter().zip(&block.nodes) {
-            if nodes.insert(tag, Vec3::new(p.x, p.y, p.z)).is_some() {
-                return Err(syntax(layout.nodes_at(), format!("node tag {tag} appears twice")));
-            }
-        }
-    }
-    if nodes.len() as u64 != section.num_nodes {
-        return Err(syntax(
-            layout.nodes_at(),
-            format!("$Nodes announces {} nodes, its blocks hold {}", section.num_nodes, nodes.len()),
-        ));
-    }
-
-    let Some(section) = msh.data.elements else {
-        return Err(GmshError::MissingSection {
-            file: file.into(),
-            section: "Elements",
-        });
-    };
-    let mut hexes: Vec<RawHex> = Vec::new();
-    let mut others: Vec<Tagged> = Vec::new();
-    for (b, block) in section.element_blocks.into_iter().enumerate() {
-        let etype = block.element_type as u32;
-        let (name, _, tdim) = element_info(etype);
-        let (entity_dim, entity_tag) = (block.entity_dim, block.entity_tag);
-        let file = file.to_string();
-        if etype != 5 && (tdim == 3 || entity_dim == 3) {
-            return Err(GmshError::NonHexVolume {
-                file,
-                block: b + 1,
-                entity_dim,
-                entity_tag,
-                element_type: etype,
-                name,
-            });
-        }
-        if !matches!(etype, 1 | 3 | 5 | 15) {
-            return Err(GmshError::UnsupportedElement {
-                file,
-                block: b + 1,
-                entity_dim,
-                entity_tag,
-                element_type: etype,
-                name,
-            });
-        }
-        for e in block.elements {
-            if etype == 5 {
-                let conn: [u64; 8] = e.nodes.as_slice().try_into().expect("mshio reads 8 nodes per hexahedron");
-                hexes.push((e.element_tag, (entity_dim, entity_tag), conn));
-            } else {
-                others.push(Tagged {
-                    tag: e.element_tag,
-                    entity: (entity_dim, entity_tag),
-                    nodes: e.nodes,
+                    GmshError::UnsupportedElement {
+                        file,
+                        at,
+                        element_type,
+                        name,
+                    }
                 });
             }
+            let n = self.count("number of elements in block", 1 + nn, 8 * (1 + nn))?;
+            for _ in 0..n {
+                let at = self.mark();
+                if self.binary.is_none() {
+                    // Gmsh writes one element per line: a missing node tag is
+                    // reported there, not as a bad tag on the next line.
+                    let line = self.bytes[at..].split(|&b| b == b'\n').next().unwrap_or_default();
+                    let k = line.split(u8::is_ascii_whitespace).filter(|t| !t.is_empty()).count();
+                    if k != nn + 1 {
+                        return Err(self.error(at, format!("a {name} needs a tag and {nn} node tags, found {k} values")));
+                    }
+                }
+                let tag = self.num("element tag")?;
+                let mut nodes = [0u64; 8];
+                for t in &mut nodes[..nn] {
+                    *t = self.num("node tag")?;
+                }
+                if nn == 8 {
+                    raw.hexes.push(Element { at, tag, entity, nodes });
+                } else {
+                    let nodes = nodes[..nn].to_vec();
+                    raw.others.push(Element { at, tag, entity, nodes });
+                }
+            }
+            read = read.saturating_add(n as u64);
         }
+        if read != total {
+            return Err(self.error(header, format!("$Elements announces {total} elements, its blocks hold {read}")));
+        }
+        self.expect_end("Elements")
     }
-    if hexes.is_empty() {
-        return Err(GmshError::NoHexahedra { file: file.into() });
-    }
-    build(file, names, entity_groups, nodes, hexes, others)
 }
 
-fn build(
-    file: &str,
-    names: BTreeMap<(i32, i32), String>,
-    entity_groups: HashMap<(i32, i32), Vec<i32>>,
-    all_nodes: BTreeMap<u64, Vec3>,
-    hexes: Vec<RawHex>,
-    others: Vec<Tagged>,
-) -> Result<HexMesh, GmshError> {
-    let file = file.to_string();
-    for &(element, _, conn) in &hexes {
-        if let Some(&node) = conn.iter().find(|t| !all_nodes.contains_key(t)) {
-            return Err(GmshError::UnknownNode { file, element, node });
+/// Numbers the nodes, orients and checks the hexahedra, and turns the
+/// physical groups into node and face sets.
+fn build(r: &Reader, raw: Raw) -> Result<HexMesh, GmshError> {
+    let file = r.file.to_string();
+    if raw.hexes.is_empty() {
+        return Err(GmshError::NoHexahedra { file });
+    }
+    for h in &raw.hexes {
+        if let Some(&node) = h.nodes.iter().find(|t| !raw.nodes.contains_key(t)) {
+            let (at, element) = (r.at(h.at), h.tag);
+            return Err(GmshError::UnknownNode { file, at, element, node });
         }
     }
     // Keep nodes used by hexahedra, numbered by ascending tag.
-    let mut used: Vec<u64> = hexes.iter().flat_map(|h| h.2).collect();
+    let mut used: Vec<u64> = raw.hexes.iter().flat_map(|h| h.nodes).collect();
     used.sort_unstable();
     used.dedup();
     let index: HashMap<u64, usize> = used.iter().enumerate().map(|(i, &t)| (t, i)).collect();
-    let nodes: Vec<Vec3> = used.iter().map(|t| all_nodes[t]).collect();
-    let elements = hexes.iter().map(|h| h.2.map(|t| index[&t])).collect();
+    let nodes: Vec<Vec3> = used.iter().map(|t| raw.nodes[t].0).collect();
+    let elements = raw.hexes.iter().map(|h| h.nodes.map(|t| index[&t])).collect();
     let mut mesh = HexMesh::new(nodes, elements).expect("indices come from the node map");
     let invalid = |source: MeshError| {
-        let gmsh = match &source {
-            MeshError::BadCoordinate { node, .. } => format!(" [Gmsh node tag {}]", used[*node]),
+        let (at, gmsh) = match &source {
+            MeshError::BadCoordinate { node, .. } => (raw.nodes[&used[*node]].1, format!(" [Gmsh node tag {}]", used[*node])),
             MeshError::NotPositive { element, node, .. } => {
-                format!(" [Gmsh hexahedron {}, node tag {}]", hexes[*element].0, used[*node])
+                let h = &raw.hexes[*element];
+                (h.at, format!(" [Gmsh hexahedron {}, node tag {}]", h.tag, used[*node]))
             }
-            _ => String::new(),
+            // check_valid reports nothing else.
+            _ => (raw.hexes[0].at, String::new()),
         };
         GmshError::Invalid {
             file: file.clone(),
+            at: r.at(at),
             source,
             gmsh,
         }
@@ -738,13 +698,15 @@ fn build(
     // meaningless, and the message should name the node.
     mesh.check_coordinates().map_err(invalid)?;
     let grad = hex8::shape_gradients([0.0; 3]);
-    for (e, &(tag, _, _)) in hexes.iter().enumerate() {
+    for (e, h) in raw.hexes.iter().enumerate() {
         let c = mesh.elements[e];
         let det = hex8::jacobian(&mesh.element_coords(e), &grad).determinant();
         if det.is_nan() || det == 0.0 {
+            let (at, element) = (r.at(h.at), h.tag);
             return Err(GmshError::Degenerate {
                 file,
-                element: tag,
+                at,
+                element,
                 jacobian: det,
             });
         }
@@ -755,9 +717,14 @@ fn build(
     mesh.check_valid().map_err(invalid)?;
 
     // Physical groups of the lower-dimensional elements.
-    let group_name = |dim: i32, tag: i32| names.get(&(dim, tag)).cloned().unwrap_or_else(|| format!("physical_{dim}_{tag}"));
+    let group_name = |dim: i32, tag: i32| {
+        raw.names
+            .get(&(dim, tag))
+            .cloned()
+            .unwrap_or_else(|| format!("physical_{dim}_{tag}"))
+    };
     let mut boundary: HashMap<[usize; 4], Quad> = HashMap::new();
-    if others.iter().any(|o| o.nodes.len() == 4) {
+    if raw.others.iter().any(|o| o.nodes.len() == 4) {
         for q in mesh.boundary_quads() {
             let mut k = q.nodes;
             k.sort_unstable();
@@ -766,41 +733,27 @@ fn build(
     }
     let mut node_sets: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     let mut face_sets: BTreeMap<String, Vec<Quad>> = BTreeMap::new();
-    for o in &others {
-        let Some(phys) = entity_groups.get(&o.entity) else { continue };
-        let what = match o.nodes.len() {
-            1 => "point",
-            2 => "line",
-            _ => "quadrangle",
+    for o in &raw.others {
+        let Some(phys) = raw.groups.get(&o.entity) else { continue };
+        let what = ["point", "line", "quadrangle"][o.nodes.len().min(4) / 2];
+        let not_on_mesh = |group: String, detail| GmshError::NotOnMesh {
+            file: file.clone(),
+            at: r.at(o.at),
+            what,
+            element: o.tag,
+            group,
+            detail,
         };
         for &p in phys {
             let group = group_name(o.entity.0, p);
-            let mut idx = Vec::with_capacity(o.nodes.len());
-            for t in &o.nodes {
-                match index.get(t) {
-                    Some(&i) => idx.push(i),
-                    None => {
-                        return Err(GmshError::NotOnMesh {
-                            file,
-                            what,
-                            element: o.tag,
-                            group,
-                            detail: ": it uses a node that no hexahedron uses",
-                        })
-                    }
-                }
-            }
-            if o.nodes.len() == 4 {
-                let mut k = [idx[0], idx[1], idx[2], idx[3]];
+            let Some(idx) = o.nodes.iter().map(|t| index.get(t).copied()).collect::<Option<Vec<usize>>>() else {
+                return Err(not_on_mesh(group, ": it uses a node that no hexahedron uses"));
+            };
+            if let [a, b, c, d] = idx[..] {
+                let mut k = [a, b, c, d];
                 k.sort_unstable();
                 let Some(&q) = boundary.get(&k) else {
-                    return Err(GmshError::NotOnMesh {
-                        file,
-                        what,
-                        element: o.tag,
-                        group,
-                        detail: " boundary: face sets must be boundary faces",
-                    });
+                    return Err(not_on_mesh(group, " boundary: face sets must be boundary faces"));
                 };
                 face_sets.entry(group.clone()).or_default().push(q);
             }
@@ -808,27 +761,21 @@ fn build(
         }
     }
     // Physical volumes: node sets of their hexahedra.
-    for (e, h) in hexes.iter().enumerate() {
-        if let Some(phys) = entity_groups.get(&h.1) {
-            for &p in phys {
-                node_sets.entry(group_name(3, p)).or_default().extend(mesh.elements[e]);
-            }
+    for (e, h) in raw.hexes.iter().enumerate() {
+        for &p in raw.groups.get(&h.entity).into_iter().flatten() {
+            node_sets.entry(group_name(3, p)).or_default().extend(mesh.elements[e]);
         }
-    }
-    for v in node_sets.values_mut() {
-        v.sort_unstable();
-        v.dedup();
     }
     for f in face_sets.values_mut() {
         f.sort_unstable_by_key(|q| (q.element, q.local_face));
         f.dedup();
     }
     for (name, f) in &face_sets {
-        let nodes = face_nodes(f);
-        let set = node_sets.entry(name.clone()).or_default();
-        set.extend(nodes);
-        set.sort_unstable();
-        set.dedup();
+        node_sets.entry(name.clone()).or_default().extend(face_nodes(f));
+    }
+    for v in node_sets.values_mut() {
+        v.sort_unstable();
+        v.dedup();
     }
     mesh.node_sets = node_sets;
     mesh.face_sets = face_sets;
@@ -840,119 +787,12 @@ mod tests {
     use super::*;
     use crate::quality;
 
-    /// Two unit cubes along x with sparse node tags, a named top surface
-    /// (both top quads), a named point and an unnamed line.
-    const TWO_CUBES: &str = r#"$MeshFormat
-4.1 0 8
-$EndMeshFormat
-$PhysicalNames
-3
-0 7 "corner"
-2 1 "top face"
-3 2 "body"
-$EndPhysicalNames
-$Entities
-1 1 1 1
-1 0 0 0 1 7
-1 0 0 0 2 0 0 1 3 2 1 -2
-1 0 0 1 2 1 1 1 1 0
-1 0 0 0 2 1 1 1 2 0
-$EndEntities
-$Nodes
-3 12 10 120
-0 1 0 1
-10
-0 0 0
-1 1 0 1
-40
-2 0 0
-3 1 0 10
-20
-30
-50
-60
-70
-80
-90
-100
-110
-120
-1 0 0
-0 1 0
-1 1 0
-2 1 0
-0 0 1
-1 0 1
-2 0 1
-0 1 1
-1 1 1
-2 1 1
-$EndNodes
-$Elements
-4 6 1 6
-0 1 15 1
-1 10
-1 1 1 1
-2 10 20
-2 1 3 2
-3 70 80 110 100
-4 80 90 120 110
-3 1 5 2
-5 10 20 50 30 70 80 110 100
-6 20 40 60 50 80 90 120 110
-$EndElements
-"#;
-
-    /// The `$Nodes` and `$Elements` of [`TWO_CUBES`] with tags t / 10: dense,
-    /// but not in ascending order in the file.
-    const TWO_CUBES_DENSE_TAGS: &str = "$Nodes
-3 12 1 12
-0 1 0 1
-1
-0 0 0
-1 1 0 1
-4
-2 0 0
-3 1 0 10
-2
-3
-5
-6
-7
-8
-9
-10
-11
-12
-1 0 0
-0 1 0
-1 1 0
-2 1 0
-0 0 1
-1 0 1
-2 0 1
-0 1 1
-1 1 1
-2 1 1
-$EndNodes
-$Elements
-4 6 1 6
-0 1 15 1
-1 1
-1 1 1 1
-2 1 2
-2 1 3 2
-3 7 8 11 10
-4 8 9 12 11
-3 1 5 2
-5 1 2 5 3 7 8 11 10
-6 2 4 6 5 8 9 12 11
-$EndElements
-";
+    /// [`two_cubes`] in ASCII with its sparse tags, laid out as Gmsh writes it.
+    static TWO_CUBES: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| String::from_utf8(two_cubes(None, |t| t, false)).unwrap());
 
     #[test]
-    fn reads_hand_written_two_cube_mesh() {
-        let m = parse_msh(TWO_CUBES, "two-cubes.msh").unwrap();
+    fn reads_two_cubes_with_sparse_tags_and_groups() {
+        let m = parse_msh(&TWO_CUBES, "two-cubes.msh").unwrap();
         assert_eq!((m.n_nodes(), m.n_elements()), (12, 2));
         m.check_orientation().unwrap();
         assert!((quality::mesh_volume(&m) - 2.0).abs() < 1e-14);
@@ -984,24 +824,26 @@ $EndElements
         parse_msh(text, "bad.msh").unwrap_err().to_string()
     }
 
+    fn err_bytes(bytes: &[u8]) -> String {
+        parse_msh_bytes(bytes, "bad.msh").unwrap_err().to_string()
+    }
+
     #[test]
     fn malformed_input_names_the_line() {
         // A bad coordinate on line 36 ("1 0 0" becomes "1 x 0").
-        let lines: Vec<&str> = TWO_CUBES.lines().collect();
-        assert_eq!(lines[35], "1 0 0");
-        let bad = TWO_CUBES.replacen("\n1 0 0\n0 1 0\n", "\n1 x 0\n0 1 0\n", 1);
-        let e = err(&bad);
+        assert_eq!(TWO_CUBES.lines().nth(35), Some("1 0 0"));
+        let e = err(&TWO_CUBES.replacen("\n1 0 0\n0 1 0\n", "\n1 x 0\n0 1 0\n", 1));
         assert!(e.starts_with("bad.msh:36:") && e.contains("\"x\""), "{e}");
-        // A hexahedron with seven nodes (line 58).
+        // A hexahedron with seven nodes.
         let e = err(&TWO_CUBES.replace("6 20 40 60 50 80 90 120 110", "6 20 40 60 50 80 90 120"));
         assert!(e.starts_with("bad.msh:58:") && e.contains("8 node tags"), "{e}");
         // Truncated file.
         let e = err(&TWO_CUBES[..TWO_CUBES.find("$Elements").unwrap()]);
         assert!(e.contains("missing section $Elements"), "{e}");
-        // Unknown node: found after parsing, so named by element tag, not line.
+        // Unknown node.
         let e = err(&TWO_CUBES.replace("6 20 40 60 50", "6 20 41 60 50"));
         assert!(
-            e.starts_with("bad.msh:") && e.contains("element 6") && e.contains("node tag 41"),
+            e.starts_with("bad.msh:58:") && e.contains("element 6") && e.contains("node tag 41"),
             "{e}"
         );
         // Old format.
@@ -1013,22 +855,41 @@ $EndElements
         // A bad physical name.
         let e = err(&TWO_CUBES.replace("2 1 \"top face\"", "2 1 top face"));
         assert!(e.starts_with("bad.msh:7:") && e.contains("quoted"), "{e}");
+        // Tetrahedra: the block header is named.
+        let e = err(&TWO_CUBES.replace(
+            "3 1 5 2\n5 10 20 50 30 70 80 110 100\n6 20 40 60 50 80 90 120 110",
+            "3 1 4 2\n5 10 20 50 30\n6 20 40 60 50",
+        ));
+        assert!(
+            e.starts_with("bad.msh:56:") && e.contains("tetrahedron") && e.contains("type 5"),
+            "{e}"
+        );
     }
 
     #[test]
-    fn input_that_trips_mshio_is_an_error_not_a_panic() {
-        // mshio would compute `count - 1` on these zero counts.
+    fn bad_headers_and_counts_are_errors() {
+        // Inputs that crashed mshio: zero counts, binary data sizes other than 8.
         let e = err("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n0 0 1 1\n$EndNodes\n");
-        assert!(e.starts_with("bad.msh:5:") && e.contains("no nodes"), "{e}");
+        assert!(e.contains("missing section $Elements"), "{e}");
         let e = err(&TWO_CUBES.replace("4 6 1 6", "4 0 1 6"));
-        assert!(e.starts_with("bad.msh:48:") && e.contains("no elements"), "{e}");
-        // ... and has no binary reader for these sizes.
+        assert!(e.starts_with("bad.msh:48:") && e.contains("announces 0 elements"), "{e}");
         let e = err("$MeshFormat\n4.1 1 3\n\x01\x00\x00\x00\n$EndMeshFormat\n");
         assert!(e.starts_with("bad.msh:2:") && e.contains("data size"), "{e}");
         let e = err("$MeshFormat\n4.1 1 8\n\x02\x00\x00\x00\n$EndMeshFormat\n");
         assert!(e.contains("endianness"), "{e}");
-        let e = err("");
-        assert!(e.contains("$MeshFormat"), "{e}");
+        assert!(err("").contains("$MeshFormat"));
+        // Huge counts are refused before anything is allocated for them.
+        let e = err(&TWO_CUBES.replace("3 1 0 10\n", "3 1 0 1000000000000\n"));
+        assert!(e.starts_with("bad.msh:25:") && e.contains("bytes left"), "{e}");
+        let bin = two_cubes(Some(true), |t| t, false);
+        let nodes = bin.windows(7).position(|w| w == b"$Nodes\n").unwrap() + 7 + 32 + 12;
+        let elements = bin.windows(10).position(|w| w == b"$Elements\n").unwrap() + 10 + 32 + 12;
+        for (at, what) in [(nodes, "number of nodes in block"), (elements, "number of elements in block")] {
+            let mut bad = bin.clone();
+            bad[at..at + 8].copy_from_slice(&(1u64 << 62).to_le_bytes());
+            let e = err_bytes(&bad);
+            assert!(e.starts_with(&format!("bad.msh (byte {at}): {what} is 4611686018427387904")), "{e}");
+        }
     }
 
     /// Asserts that two meshes read from different encodings are the same:
@@ -1043,155 +904,158 @@ $EndElements
         }
     }
 
-    /// [`TWO_CUBES`] in binary Gmsh 4.1 (little or big endian), written
-    /// from the format specification; node tags are `node_tag(t)` of the
-    /// ASCII tags t.
-    fn two_cubes_binary(little: bool, node_tag: fn(u64) -> u64) -> Vec<u8> {
-        struct W(Vec<u8>, bool);
-        impl W {
-            fn text(&mut self, s: &str) {
-                self.0.extend_from_slice(s.as_bytes());
-            }
-            fn int(&mut self, v: i32) {
-                let b = if self.1 { v.to_le_bytes() } else { v.to_be_bytes() };
-                self.0.extend_from_slice(&b);
-            }
-            fn size(&mut self, v: u64) {
-                let b = if self.1 { v.to_le_bytes() } else { v.to_be_bytes() };
-                self.0.extend_from_slice(&b);
-            }
-            fn double(&mut self, v: f64) {
-                let b = if self.1 { v.to_le_bytes() } else { v.to_be_bytes() };
-                self.0.extend_from_slice(&b);
+    /// Numbers as Gmsh writes them: text (`None`) or binary in a byte order
+    /// (`Some(little_endian)`).
+    struct Writer(Vec<u8>, Option<bool>);
+
+    impl Writer {
+        fn put(&mut self, text: String, le: &[u8], be: &[u8]) {
+            match self.1 {
+                None => {
+                    if !self.0.ends_with(b"\n") {
+                        self.0.push(b' ');
+                    }
+                    self.0.extend(text.bytes());
+                }
+                Some(little) => self.0.extend_from_slice(if little { le } else { be }),
             }
         }
-        let mut w = W(Vec::new(), little);
-        w.text("$MeshFormat\n4.1 1 8\n");
-        w.int(1);
-        w.text("\n$EndMeshFormat\n");
-        w.text("$PhysicalNames\n3\n0 7 \"corner\"\n2 1 \"top face\"\n3 2 \"body\"\n$EndPhysicalNames\n");
-        w.text("$Entities\n");
-        for n in [1, 1, 1, 1] {
-            w.size(n);
+        fn int(&mut self, v: i32) {
+            self.put(v.to_string(), &v.to_le_bytes(), &v.to_be_bytes());
         }
-        // Point 1 in physical group 7.
-        w.int(1);
-        for x in [0.0; 3] {
-            w.double(x);
+        fn size(&mut self, v: u64) {
+            self.put(v.to_string(), &v.to_le_bytes(), &v.to_be_bytes());
         }
-        w.size(1);
-        w.int(7);
-        // (tag, bounding box, physical tags, bounding entities) of the curve,
-        // the surface and the volume.
-        type Entity<'a> = (i32, [f64; 6], &'a [i32], &'a [i32]);
-        let entities: [Entity; 3] = [
-            (1, [0.0, 0.0, 0.0, 2.0, 0.0, 0.0], &[3], &[1, -2]),
-            (1, [0.0, 0.0, 1.0, 2.0, 1.0, 1.0], &[1], &[]),
-            (1, [0.0, 0.0, 0.0, 2.0, 1.0, 1.0], &[2], &[]),
-        ];
-        for (tag, bbox, phys, bounds) in entities {
-            w.int(tag);
-            for x in bbox {
-                w.double(x);
-            }
-            w.size(phys.len() as u64);
-            for &p in phys {
-                w.int(p);
-            }
-            w.size(bounds.len() as u64);
-            for &b in bounds {
-                w.int(b);
+        fn double(&mut self, v: f64) {
+            self.put(v.to_string(), &v.to_le_bytes(), &v.to_be_bytes());
+        }
+        /// Ends a line of numbers: ASCII only, binary data has no lines.
+        fn end(&mut self) {
+            if self.1.is_none() {
+                self.0.push(b'\n');
             }
         }
-        w.text("\n$EndEntities\n$Nodes\n");
-        // (dim, tag, ASCII node tags) of the node blocks, and the coordinates of each tag.
-        let blocks: [(i32, i32, &[u64]); 3] = [(0, 1, &[10]), (1, 1, &[40]), (3, 1, &[20, 30, 50, 60, 70, 80, 90, 100, 110, 120])];
-        let coords = |t: u64| match t {
-            10 => [0.0, 0.0, 0.0],
-            20 => [1.0, 0.0, 0.0],
-            30 => [0.0, 1.0, 0.0],
-            40 => [2.0, 0.0, 0.0],
-            50 => [1.0, 1.0, 0.0],
-            60 => [2.0, 1.0, 0.0],
-            70 => [0.0, 0.0, 1.0],
-            80 => [1.0, 0.0, 1.0],
-            90 => [2.0, 0.0, 1.0],
-            100 => [0.0, 1.0, 1.0],
-            110 => [1.0, 1.0, 1.0],
-            _ => [2.0, 1.0, 1.0],
+        /// Text after a section's data, on a new line.
+        fn text(&mut self, s: &str) {
+            if self.1.is_some() {
+                self.0.push(b'\n');
+            }
+            self.0.extend_from_slice(s.as_bytes());
+        }
+    }
+
+    /// The node tag written for a tag of [`two_cubes`].
+    type NodeTag = fn(u64) -> u64;
+
+    /// Two unit cubes along x, written from the format specification in
+    /// `order` (see [`Writer`]) with node tags `node_tag(t)` of the sparse
+    /// tags t = 10, 20, ..., 120: a named top surface (both top quads), a
+    /// named point, an unnamed line and a named volume. With `parametric`,
+    /// the curve's node is parametric (u = 0.5).
+    fn two_cubes(order: Option<bool>, node_tag: NodeTag, parametric: bool) -> Vec<u8> {
+        let header: &[u8] = if order.is_some() {
+            b"$MeshFormat\n4.1 1 8\n"
+        } else {
+            b"$MeshFormat\n4.1 0 8\n"
         };
-        let tags: Vec<u64> = blocks.iter().flat_map(|b| b.2.iter().map(|&t| node_tag(t))).collect();
-        for v in [3, 12, *tags.iter().min().unwrap(), *tags.iter().max().unwrap()] {
-            w.size(v);
+        let mut w = Writer(header.to_vec(), order);
+        if order.is_some() {
+            w.int(1);
         }
-        for (dim, tag, ts) in blocks {
-            w.int(dim);
-            w.int(tag);
-            w.int(0);
+        w.text("$EndMeshFormat\n$PhysicalNames\n3\n0 7 \"corner\"\n2 1 \"top face\"\n3 2 \"body\"\n$EndPhysicalNames\n$Entities\n");
+        [1, 1, 1, 1].into_iter().for_each(|n| w.size(n));
+        w.end();
+        // (dim, coordinates or bounding box, physical tag, bounding entities), all tag 1.
+        let entities: [(i32, &[f64], i32, &[i32]); 4] = [
+            (0, &[0.0; 3], 7, &[]),
+            (1, &[0.0, 0.0, 0.0, 2.0, 0.0, 0.0], 3, &[1, -2]),
+            (2, &[0.0, 0.0, 1.0, 2.0, 1.0, 1.0], 1, &[]),
+            (3, &[0.0, 0.0, 0.0, 2.0, 1.0, 1.0], 2, &[]),
+        ];
+        for (dim, x, phys, bounds) in entities {
+            w.int(1);
+            x.iter().for_each(|&x| w.double(x));
+            w.size(1);
+            w.int(phys);
+            if dim > 0 {
+                w.size(bounds.len() as u64);
+                bounds.iter().for_each(|&b| w.int(b));
+            }
+            w.end();
+        }
+        w.text("$EndEntities\n$Nodes\n");
+        // (dim, node tags) of the node blocks, all of entity tag 1.
+        let blocks: [(i32, &[u64]); 3] = [(0, &[10]), (1, &[40]), (3, &[20, 30, 50, 60, 70, 80, 90, 100, 110, 120])];
+        let tags: Vec<u64> = blocks.iter().flat_map(|b| b.1.iter().map(|&t| node_tag(t))).collect();
+        [3, 12, *tags.iter().min().unwrap(), *tags.iter().max().unwrap()]
+            .into_iter()
+            .for_each(|v| w.size(v));
+        w.end();
+        for (dim, ts) in blocks {
+            let parametric = parametric && dim == 1;
+            [dim, 1, parametric as i32].into_iter().for_each(|v| w.int(v));
             w.size(ts.len() as u64);
+            w.end();
             for &t in ts {
                 w.size(node_tag(t));
+                w.end();
             }
             for &t in ts {
-                for x in coords(t) {
-                    w.double(x);
-                }
+                // Coordinates of tags 10, 20, ..., 120.
+                let (x, y, i) = (
+                    [0, 1, 0, 2, 1, 2, 0, 1, 2, 0, 1, 2],
+                    [0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 1],
+                    (t / 10 - 1) as usize,
+                );
+                let x = [x[i], y[i], i / 6].map(|v| v as f64);
+                x.into_iter().chain(parametric.then_some(0.5)).for_each(|x| w.double(x));
+                w.end();
             }
         }
-        w.text("\n$EndNodes\n$Elements\n");
-        for v in [4, 6, 1, 6] {
-            w.size(v);
-        }
-        let elements: [(i32, i32, i32, &[&[u64]]); 4] = [
-            (0, 1, 15, &[&[1, 10]]),
-            (1, 1, 1, &[&[2, 10, 20]]),
-            (2, 1, 3, &[&[3, 70, 80, 110, 100], &[4, 80, 90, 120, 110]]),
+        w.text("$EndNodes\n$Elements\n");
+        [4, 6, 1, 6].into_iter().for_each(|v| w.size(v));
+        w.end();
+        // (dim, type, elements as tag and node tags), all of entity tag 1.
+        let elements: [(i32, i32, &[&[u64]]); 4] = [
+            (0, 15, &[&[1, 10]]),
+            (1, 1, &[&[2, 10, 20]]),
+            (2, 3, &[&[3, 70, 80, 110, 100], &[4, 80, 90, 120, 110]]),
             (
                 3,
-                1,
                 5,
                 &[&[5, 10, 20, 50, 30, 70, 80, 110, 100], &[6, 20, 40, 60, 50, 80, 90, 120, 110]],
             ),
         ];
-        for (dim, tag, etype, els) in elements {
-            w.int(dim);
-            w.int(tag);
-            w.int(etype);
-            w.size(els.len() as u64);
-            for e in els {
+        for (dim, element_type, elements) in elements {
+            [dim, 1, element_type].into_iter().for_each(|v| w.int(v));
+            w.size(elements.len() as u64);
+            w.end();
+            for e in elements {
                 w.size(e[0]);
-                for &t in &e[1..] {
-                    w.size(node_tag(t));
-                }
+                e[1..].iter().for_each(|&t| w.size(node_tag(t)));
+                w.end();
             }
         }
-        w.text("\n$EndElements\n");
+        w.text("$EndElements\n");
         w.0
     }
 
     #[test]
-    fn binary_file_gives_the_same_mesh_as_ascii() {
-        let ascii = parse_msh(TWO_CUBES, "two-cubes.msh").unwrap();
-        for little in [true, false] {
-            let bin = two_cubes_binary(little, |t| t);
-            let m = parse_msh_bytes(&bin, "two-cubes-binary.msh").unwrap();
-            assert_same_mesh(&m, &ascii, 0.0);
+    fn binary_and_ascii_give_the_same_mesh() {
+        // Sparse tags, and dense tags whose first blocks hold tags 1 and 4:
+        // numbering must follow the tags, not the order in the file.
+        let ascii = parse_msh(&TWO_CUBES, "two-cubes.msh").unwrap();
+        let tags: [(NodeTag, bool); 3] = [(|t| t, false), (|t| t / 10, false), (|t| t, true)];
+        for order in [None, Some(true), Some(false)] {
+            for (node_tag, parametric) in tags {
+                let m = parse_msh_bytes(&two_cubes(order, node_tag, parametric), "two-cubes.msh");
+                assert_same_mesh(&m.unwrap(), &ascii, 0.0);
+            }
         }
-    }
-
-    #[test]
-    fn dense_node_tags_out_of_order_keep_their_tags() {
-        // Tags 1..12, but the first blocks hold tags 1 and 4: numbering must
-        // follow the tags, not the order in the file.
-        let ascii = parse_msh(TWO_CUBES, "two-cubes.msh").unwrap();
-        for little in [true, false] {
-            let bin = two_cubes_binary(little, |t| t / 10);
-            let m = parse_msh_bytes(&bin, "dense.msh").unwrap();
-            assert_same_mesh(&m, &ascii, 0.0);
-        }
-        let dense = format!("{}{}", &TWO_CUBES[..TWO_CUBES.find("$Nodes").unwrap()], TWO_CUBES_DENSE_TAGS);
-        let m = parse_msh(&dense, "dense.msh").unwrap();
-        assert_same_mesh(&m, &ascii, 0.0);
+        let text = TWO_CUBES.replace("1 1 0 1\n40\n2 0 0\n", "1 1 1 1\n40\n2 0 0 0.5\n");
+        assert_same_mesh(&parse_msh(&text, "parametric.msh").unwrap(), &ascii, 0.0);
+        let text = TWO_CUBES.replace('\n', "\r\n");
+        assert_same_mesh(&parse_msh(&text, "crlf.msh").unwrap(), &ascii, 0.0);
     }
 
     fn data(name: &str) -> std::path::PathBuf {
@@ -1229,36 +1093,79 @@ $EndElements
     #[test]
     fn truncated_binary_file_names_the_byte() {
         let bin = std::fs::read(data("box-binary.msh")).unwrap();
-        let cut = &bin[..bin.len() - 100];
-        let e = parse_msh_bytes(cut, "cut.msh").unwrap_err().to_string();
-        assert!(e.starts_with("cut.msh (byte "), "{e}");
+        let e = err_bytes(&bin[..bin.len() - 100]);
+        assert!(e.starts_with("bad.msh (byte ") && e.contains("cut short"), "{e}");
+        let e = err_bytes(&bin[..bin.len() - 14]);
+        assert!(
+            e.starts_with(&format!("bad.msh (byte {}): expected $EndElements", bin.len() - 14)),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn corrupted_files_are_errors_not_panics() {
+        // Deterministic xorshift: byte changes, 8-byte overwrites (counts and
+        // tags, huge or small) and truncations of the Gmsh-written files.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for name in ["box-ascii.msh", "box-binary.msh"] {
+            let good = std::fs::read(data(name)).unwrap();
+            let mut read = 0;
+            for i in 0..300 {
+                let mut b = good.clone();
+                let k = next() as usize % (b.len() - 8);
+                match i % 3 {
+                    0 => b.truncate(k),
+                    1 => {
+                        for _ in 0..1 + next() % 3 {
+                            let k = next() as usize % b.len();
+                            b[k] = if next() % 2 == 0 {
+                                b"0123456789-. \n"[next() as usize % 14]
+                            } else {
+                                next() as u8
+                            };
+                        }
+                    }
+                    _ => b[k..k + 8].copy_from_slice(&(next() >> (next() % 64)).to_le_bytes()),
+                }
+                read += parse_msh_bytes(&b, name).is_ok() as usize;
+            }
+            assert!(read < 100, "{name}: {read} of 300 corrupted files read");
+        }
     }
 
     #[test]
     fn tangled_hexahedron_is_rejected() {
         // Swapping two top nodes of hexahedron 5 twists its top face: the
         // Jacobian at the centre stays positive, two corners are negative.
-        let text = TWO_CUBES.replace("5 10 20 50 30 70 80 110 100", "5 10 20 50 30 70 80 100 110");
-        let e = err(&text);
-        assert!(e.starts_with("bad.msh: element 0 is inverted, tangled or degenerate"), "{e}");
+        let e = err(&TWO_CUBES.replace("5 10 20 50 30 70 80 110 100", "5 10 20 50 30 70 80 100 110"));
+        assert!(e.starts_with("bad.msh:57: element 0 is inverted, tangled or degenerate"), "{e}");
         assert!(e.contains("Gmsh hexahedron 5") && e.contains("scaled Jacobian -"), "{e}");
         // The same in a binary file.
-        let mut bin = two_cubes_binary(true, |t| t);
+        let mut bin = two_cubes(Some(true), |t| t, false);
         let conn: Vec<u8> = [5u64, 10, 20, 50, 30, 70, 80, 110, 100]
             .iter()
             .flat_map(|t| t.to_le_bytes())
             .collect();
         let at = bin.windows(conn.len()).position(|w| w == conn).unwrap();
         bin[at + 6 * 8..at + 9 * 8].copy_from_slice(&[80u64, 100, 110].map(u64::to_le_bytes).concat());
-        let e = parse_msh_bytes(&bin, "bad.msh").unwrap_err().to_string();
-        assert!(e.contains("Gmsh hexahedron 5"), "{e}");
+        let e = err_bytes(&bin);
+        assert!(
+            e.starts_with(&format!("bad.msh (byte {at}): element 0")) && e.contains("Gmsh hexahedron 5"),
+            "{e}"
+        );
     }
 
     #[test]
     fn far_node_is_rejected() {
         // Node tag 110 at (1, 1, 1e300): areas and volumes would overflow.
         let e = err(&TWO_CUBES.replace("0 1 1\n1 1 1\n", "0 1 1\n1 1 1e300\n"));
-        assert!(e.starts_with("bad.msh: node 10 has coordinate z = 1e300"), "{e}");
+        assert!(e.starts_with("bad.msh:44: node 10 has coordinate z = 1e300"), "{e}");
         assert!(e.contains("Gmsh node tag 110"), "{e}");
         let e = err(&TWO_CUBES.replace("0 1 1\n1 1 1\n", "0 1 1\n1 1 nan\n"));
         assert!(e.contains("Gmsh node tag 110") && e.contains("NaN"), "{e}");
