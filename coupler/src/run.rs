@@ -217,9 +217,6 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
     let cfg: SchemeConfig = plan.coupling.clone();
     let peer_timeout = Duration::from_secs_f64(cfg.peer_timeout_s);
     let (threads_l, threads_s) = thread_budget(cfg.threads, cfg.scheme);
-    if args.attach && args.run_id.is_none() {
-        bail!("--attach needs --run-id: the solvers you start by hand join the run by its id (see scripts/launch --print)");
-    }
     let run_id = args.run_id.clone().unwrap_or_else(ipc::new_run_id);
     let mode = if args.in_process { "in-process" } else { "ipc" };
 

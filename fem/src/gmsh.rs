@@ -67,12 +67,12 @@ impl fmt::Display for Position {
 #[derive(Debug, thiserror::Error)]
 pub enum GmshError {
     /// The file could not be read.
-    #[error("cannot read Gmsh mesh {file}: {source}")]
+    #[error("cannot read Gmsh mesh {file}: {error}")]
     Io {
         /// File name.
         file: String,
         /// Underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// Malformed content.
     #[error("{file}{at}: {message}")]
@@ -164,14 +164,14 @@ pub enum GmshError {
         detail: &'static str,
     },
     /// The mesh parses but is not usable (see [`HexMesh::check_valid`]).
-    #[error("{file}{at}: {source}{gmsh}")]
+    #[error("{file}{at}: {error}{gmsh}")]
     Invalid {
         /// File name.
         file: String,
         /// The offending node's coordinates or element.
         at: Position,
         /// What is wrong, with 0-based node and element indices.
-        source: MeshError,
+        error: MeshError,
         /// The offending node or element by its Gmsh tag, ` [Gmsh ... N]`.
         gmsh: String,
     },
@@ -181,9 +181,9 @@ pub enum GmshError {
 pub fn read_msh(path: impl AsRef<Path>) -> Result<HexMesh, GmshError> {
     let path = path.as_ref();
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| GmshError::Io {
+    let bytes = std::fs::read(path).map_err(|error| GmshError::Io {
         file: file.clone(),
-        source,
+        error,
     })?;
     parse_msh_bytes(&bytes, &file)
 }
@@ -677,8 +677,8 @@ fn build(r: &Reader, raw: Raw) -> Result<HexMesh, GmshError> {
     let nodes: Vec<Vec3> = used.iter().map(|t| raw.nodes[t].0).collect();
     let elements = raw.hexes.iter().map(|h| h.nodes.map(|t| index[&t])).collect();
     let mut mesh = HexMesh::new(nodes, elements).expect("indices come from the node map");
-    let invalid = |source: MeshError| {
-        let (at, gmsh) = match &source {
+    let invalid = |error: MeshError| {
+        let (at, gmsh) = match &error {
             MeshError::BadCoordinate { node, .. } => (raw.nodes[&used[*node]].1, format!(" [Gmsh node tag {}]", used[*node])),
             MeshError::NotPositive { element, node, .. } => {
                 let h = &raw.hexes[*element];
@@ -690,7 +690,7 @@ fn build(r: &Reader, raw: Raw) -> Result<HexMesh, GmshError> {
         GmshError::Invalid {
             file: file.clone(),
             at: r.at(at),
-            source,
+            error,
             gmsh,
         }
     };

@@ -39,12 +39,12 @@ pub const VTK_QUAD: u8 = 9;
 #[derive(Debug, thiserror::Error)]
 pub enum VtkError {
     /// An I/O error on a file.
-    #[error("cannot write VTK file {file}: {source}")]
+    #[error("cannot write VTK file {file}: {error}")]
     Io {
         /// File name.
         file: String,
         /// Underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A field's length does not match the number of points or cells.
     #[error("{location} field \"{name}\" has {len} values, expected {expected} (one per {per})")]
@@ -281,9 +281,9 @@ pub fn write_vtu(path: impl AsRef<Path>, frame: &VtuFrame<'_>) -> Result<(), Vtk
 /// `BufWriter`).
 pub fn write_vtu_to(w: &mut impl Write, frame: &VtuFrame<'_>) -> Result<(), VtkError> {
     frame.validate()?;
-    write_vtu_unchecked(w, frame).map_err(|source| VtkError::Io {
+    write_vtu_unchecked(w, frame).map_err(|error| VtkError::Io {
         file: "<writer>".into(),
-        source,
+        error,
     })
 }
 
@@ -404,9 +404,9 @@ fn write_vtu_unchecked(w: &mut impl Write, frame: &VtuFrame<'_>) -> std::io::Res
 /// Writes through a buffered temporary file next to `path`, then renames it
 /// over `path`.
 fn write_atomically(path: &Path, body: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<(), VtkError> {
-    let io = |source| VtkError::Io {
+    let io = |error| VtkError::Io {
         file: path.display().to_string(),
-        source,
+        error,
     };
     let mut tmp_name = path.file_name().unwrap_or_default().to_os_string();
     tmp_name.push(".tmp");
@@ -492,9 +492,9 @@ impl PvdWriter {
         let path = path.as_ref().to_path_buf();
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(&dir).map_err(|source| VtkError::Io {
+            std::fs::create_dir_all(&dir).map_err(|error| VtkError::Io {
                 file: dir.display().to_string(),
-                source,
+                error,
             })?;
         }
         let w = Self {

@@ -31,12 +31,12 @@ pub enum LiquidError {
     #[error(transparent)]
     Output(#[from] run_output::OutputError),
     /// Writing a file failed.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 

@@ -210,9 +210,9 @@ fn write_signal(path: &std::path::Path, t: &[f64], s: &[f64]) -> Result<(), Liqu
     for (t, s) in t.iter().zip(s) {
         text.push_str(&format!("{t:.10e},{s:.10e}\n"));
     }
-    std::fs::write(path, text).map_err(|source| LiquidError::Io {
+    std::fs::write(path, text).map_err(|error| LiquidError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 

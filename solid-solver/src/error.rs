@@ -59,12 +59,12 @@ pub enum SolidError {
     #[error(transparent)]
     Output(#[from] run_output::OutputError),
     /// Writing output failed.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}: {error}")]
     Io {
         /// The file or directory.
         path: std::path::PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 

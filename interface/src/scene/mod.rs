@@ -245,9 +245,9 @@ impl Plan {
 
     /// [`Plan::from_file`] with command-line overrides.
     pub fn from_file_with(path: &Path, overrides: &Overrides) -> Result<Self, SceneError> {
-        let io = |source| SceneError::Io {
+        let io = |error| SceneError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         };
         let meta = std::fs::metadata(path).map_err(io)?;
         if !meta.is_file() || meta.len() > MAX_SCENE_BYTES {
