@@ -56,13 +56,16 @@ fn rigid_substrate_builds_no_mesh() {
     assert_eq!(v["substrate"]["elements"], 0);
 }
 
-/// Writes `text` as a scene in a fresh temporary directory and returns its path.
-fn scene_file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mmcl-scene-check-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{name}.toml"));
+/// Writes `text` as a scene in a fresh temporary directory: its path and the
+/// directory's guard (removed when it drops).
+fn scene_file(name: &str, text: &str) -> (PathBuf, tempfile::TempDir) {
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("mmcl-scene-check-{name}-"))
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
-    path
+    (path, dir)
 }
 
 fn base() -> String {
@@ -71,7 +74,7 @@ fn base() -> String {
 
 /// Asserts exit code 2 and that stderr mentions every `needle`.
 fn rejects(name: &str, text: &str, needles: &[&str]) {
-    let path = scene_file(name, text);
+    let (path, _dir) = scene_file(name, text);
     let out = check(&[path.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{name}: expected exit 2, stderr: {err}");
@@ -166,7 +169,7 @@ fn missing_and_broken_mesh_files() {
         &file_scene("does-not-exist.msh"),
         &["liquid.mesh_file", "does-not-exist.msh"],
     );
-    let path = scene_file("broken-mesh", &file_scene("broken.msh"));
+    let (path, _dir) = scene_file("broken-mesh", &file_scene("broken.msh"));
     std::fs::write(
         path.parent().unwrap().join("broken.msh"),
         "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\nnot numbers\n",

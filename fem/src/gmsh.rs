@@ -727,7 +727,8 @@ $EndElements
     #[test]
     fn reads_a_file_written_by_meshio() {
         use crate::vtk::{run_meshio, scratch_dir, write_vtu, VtuFrame};
-        let dir = scratch_dir("gmsh-meshio");
+        let tmp = scratch_dir("gmsh-meshio");
+        let dir = tmp.path();
         let m = crate::generators::cube_sphere(5e-9, 3, 2);
         let vtu = dir.join("ball.vtu");
         let msh = dir.join("ball.msh");
@@ -746,6 +747,5 @@ $EndElements
         for (a, b) in back.nodes.iter().zip(&m.nodes) {
             assert!((a - b).norm() < 1e-15 * 5e-9 * 10.0);
         }
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

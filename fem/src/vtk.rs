@@ -568,37 +568,20 @@ impl PvdWriter {
 }
 
 /// Test helper: runs a Python script that needs `meshio`. Returns its stdout,
-/// or `None` (after a notice) when meshio is unavailable and `CI` is unset.
+/// or `None` when meshio is not installed (reported as skipped; a failure
+/// under `CI=true`). A failed read fails the test.
 #[cfg(test)]
 pub(crate) fn run_meshio(script: &str) -> Option<String> {
-    let have = std::process::Command::new("python3")
-        .args(["-c", "import meshio"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !have {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but `python3 -c \"import meshio\"` fails: pip install meshio"
-        );
-        eprintln!("notice: python3 with meshio not available; skipping the independent-reader check");
-        return None;
-    }
-    let out = std::process::Command::new("python3")
-        .args(["-c", script])
-        .output()
-        .expect("python3 runs");
-    assert!(out.status.success(), "python failed:\n{}", String::from_utf8_lossy(&out.stderr));
-    Some(String::from_utf8(out.stdout).expect("utf-8"))
+    test_support::python_check("independent VTK read (meshio)", &["meshio"], &["-c", script])
 }
 
-/// Test helper: a fresh scratch directory unique to this process and `tag`.
+/// Test helper: a fresh scratch directory, removed when the guard drops.
 #[cfg(test)]
-pub(crate) fn scratch_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fem-test-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("create scratch dir");
-    d
+pub(crate) fn scratch_dir(tag: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("fem-test-{tag}-"))
+        .tempdir()
+        .expect("create scratch dir")
 }
 
 #[cfg(test)]
@@ -696,7 +679,8 @@ mod tests {
 
     #[test]
     fn pvd_is_rewritten_after_each_frame() {
-        let dir = scratch_dir("pvd");
+        let tmp = scratch_dir("pvd");
+        let dir = tmp.path();
         let mut pvd = PvdWriter::create(dir.join("run.pvd")).unwrap();
         let empty = std::fs::read_to_string(pvd.path()).unwrap();
         assert_eq!(xml_tags(&empty).iter().filter(|t| t.0 == "DataSet").count(), 0);
@@ -709,12 +693,12 @@ mod tests {
         assert_eq!(attr(&sets[1].1, "timestep"), "2e-12");
         assert_eq!(attr(&sets[1].1, "part"), "1");
         assert!(!dir.join("run.pvd.tmp").exists());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn meshio_reads_volume_and_surface_frames() {
-        let dir = scratch_dir("meshio");
+        let tmp = scratch_dir("meshio");
+        let dir = tmp.path();
         let m = generators::cube_sphere(5e-9, 2, 1);
         let p: Vec<f64> = m.nodes.iter().map(|x| 1e5 * x.norm() / 5e-9 + 0.1).collect();
         let v: Vec<Vec3> = m.nodes.iter().map(|x| x * 1e9).collect();
@@ -794,6 +778,5 @@ print(json.dumps({{
         assert_eq!(get("stype"), "\"quad\"");
         assert_eq!(nums("area"), area);
         assert_eq!(get("pvd"), "[\"volume.vtu\"]");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

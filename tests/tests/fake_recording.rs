@@ -2,8 +2,8 @@
 //! independent reader (the Python `mcap` package) against the run's CSV, and
 //! `coupler replay` info/export/plot/drive.
 
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::Command;
 use tests::*;
 
 fn explicit_scene() -> String {
@@ -44,24 +44,18 @@ fn recording_is_decimated_and_readable_by_python_mcap() {
     assert_eq!(c["/coupling/step"], 15);
     assert_eq!(c["/solid/observables"], 16);
 
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let probe = Command::new(&python).args(["-c", "import mcap"]).output();
-    if !probe.map(|p| p.status.success()).unwrap_or(false) {
-        if std::env::var_os("CI").is_some() {
-            panic!("the Python `mcap` package is required in CI (pip install mcap)");
-        }
-        eprintln!("NOTICE: skipping the Python mcap reader check: `import mcap` failed (pip install mcap)");
-        return;
-    }
     let script = repo().join("tests/python/check_recording.py");
-    let o = Command::new(&python)
-        .arg(&script)
-        .arg(out.join("recording.mcap"))
-        .arg(out.join("observables.csv"))
-        .output()
-        .expect("python");
-    ok(&o, "check_recording.py");
-    let report = String::from_utf8_lossy(&o.stdout);
+    let Some(report) = test_support::python_check(
+        "independent MCAP read (check_recording.py)",
+        &["mcap", "zstandard"],
+        &[
+            script.as_os_str(),
+            out.join("recording.mcap").as_os_str(),
+            out.join("observables.csv").as_os_str(),
+        ],
+    ) else {
+        return;
+    };
     assert!(report.contains("frames 16"), "{report}");
 }
 
@@ -116,7 +110,7 @@ fn replay_info_export_plot_and_drive() {
 
 /// The ParaView series a coupled run leaves in `out/vtk`: with
 /// `output.every_s = 0` the first and the last state of each mesh interface,
-/// readable by meshio where it is installed (required in CI).
+/// readable by meshio where it is installed (required under `CI=true`).
 fn assert_paraview_series(out: &Path) {
     for role in ["liquid", "solid"] {
         let pvd = std::fs::read_to_string(out.join(format!("vtk/{role}-interface.pvd"))).expect("a .pvd per mesh interface");
@@ -130,17 +124,13 @@ fn assert_paraview_series(out: &Path) {
             let vtu = std::fs::read_to_string(out.join("vtk").join(f)).unwrap();
             assert!(vtu.contains("UnstructuredGrid") && vtu.contains("traction_pa"), "{f}");
         }
-        let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
         let check = "import meshio, sys; m = meshio.read(sys.argv[1]); \
                      assert m.cells[0].type == 'quad' and len(m.points) > 0 and 'velocity_m_per_s' in m.point_data";
-        let o = Command::new(&python)
-            .args(["-c", check])
-            .arg(out.join("vtk").join(files[1]))
-            .output();
-        match o {
-            Ok(o) if o.status.success() => {}
-            _ if std::env::var_os("CI").is_none() => eprintln!("NOTICE: meshio check skipped (pip install meshio)"),
-            o => panic!("meshio could not read the interface frame: {o:?}"),
-        }
+        let frame = out.join("vtk").join(files[1]);
+        test_support::python_check(
+            "independent VTK read of the interface frame (meshio)",
+            &["meshio"],
+            &[OsStr::new("-c"), OsStr::new(check), frame.as_os_str()],
+        );
     }
 }
