@@ -265,7 +265,9 @@ fn plate_closed_form_matches_quadrature() {
         assert_eq!(plate_normal_traction(&inf, a), -c);
     }
     println!("plate (2.18) vs quadrature: max rel err {worst:.2e} (truncated {worst_t:.2e}), off-diagonal {worst_off:.2e}");
-    assert!(worst < 1e-8 && worst_t < 1e-8 && worst_off < 1e-12);
+    // Round-off (1.7e-15 and 8.2e-16 when measured); bar: 1e-13, far below
+    // any error of the law or of the quadrature.
+    assert!(worst < 1e-13 && worst_t < 1e-13 && worst_off < 1e-12);
 }
 
 /// (2.19)–(2.21) against direct quadrature of (2.15) over a 5 nm sphere, for
@@ -311,7 +313,8 @@ fn sphere_closed_form_matches_quadrature() {
     }
     println!("sphere (2.19)-(2.21) vs quadrature: max rel err {worst:.2e} (truncated {worst_t:.2e}), off-diagonal {worst_off:.2e}");
     println!("as printed: (2.21) max rel err {printed_zz:.2e}; (2.20) min rel err {printed_xx_min:.2e}");
-    assert!(worst < 1e-8 && worst_t < 1e-8 && worst_off < 1e-10);
+    // Round-off (6.0e-15 and 7.9e-14 when measured); bars: 1e-13 and 1e-12.
+    assert!(worst < 1e-13 && worst_t < 1e-12 && worst_off < 1e-10);
     assert!(printed_zz < 1e-8, "(2.21) as printed should agree");
     assert!(printed_xx_min > 0.1, "(2.20) as printed should disagree");
 }
@@ -628,7 +631,9 @@ fn sweep_over_paper_elements_feels_no_bumps() {
         }
     }
     println!("sweep: max variation {worst_var:.2e} p_max, max |t - closed form| {worst_cf:.2e} p_max");
-    assert!(worst_var < 1e-3 && worst_cf < 1e-4);
+    // Round-off (7.4e-13 and 5.7e-13 of p_max when measured); bar: 1e-11,
+    // far below the error of any fixed rule (tens of percent, below).
+    assert!(worst_var < 1e-11 && worst_cf < 1e-11);
     assert!(
         worst_gauss > 0.1,
         "2x2 Gauss should be off by tens of percent near the gap: {worst_gauss}"

@@ -8,11 +8,12 @@ fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes")
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("liquid-solver-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh temporary directory, removed when the guard drops (a failing test too).
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("liquid-solver-cli-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 const SMALL: &str = r#"
@@ -35,11 +36,13 @@ end_time_s = 2.0e-11
 every_s = 5.0e-12
 "#;
 
-fn run_binary(scene_text: &str, name: &str) -> (std::process::Output, PathBuf) {
+/// Runs the binary on `scene_text`: its output, the output directory and the
+/// guard of the temporary directory holding both.
+fn run_binary(scene_text: &str, name: &str) -> (std::process::Output, PathBuf, tempfile::TempDir) {
     let dir = temp_dir(name);
-    let scene = dir.join("scene.toml");
+    let scene = dir.path().join("scene.toml");
     std::fs::write(&scene, scene_text).unwrap();
-    let out = dir.join("out");
+    let out = dir.path().join("out");
     let output = Command::new(env!("CARGO_BIN_EXE_liquid-solver"))
         .args([
             "run",
@@ -52,35 +55,66 @@ fn run_binary(scene_text: &str, name: &str) -> (std::process::Output, PathBuf) {
         ])
         .output()
         .unwrap();
-    (output, out)
+    (output, out, dir)
 }
 
 fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
+fn number(s: &serde_json::Value, key: &str) -> f64 {
+    s[key].as_f64().unwrap_or_else(|| panic!("summary.json has no number `{key}`: {s}"))
+}
+
 #[test]
 fn run_writes_vtk_csv_and_summary() {
-    let (output, out) = run_binary(SMALL, "small");
+    let (output, out, _dir) = run_binary(SMALL, "small");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     let s = summary(&out);
-    for key in [
-        "scene",
-        "steps",
-        "dt_s",
-        "wall_time_s",
-        "final_radius_m",
-        "center_pressure_pa",
-        "laplace_pressure_pa",
-        "laplace_error",
-        "period_s",
-        "rayleigh_period_s",
-        "lamb_decay_rate_per_s",
-    ] {
-        assert!(s.get(key).is_some(), "summary.json lacks {key}: {s}");
-    }
     assert_eq!(s["scene"], "small-drop");
     assert_eq!(s["status"], "ok");
+    // The figures, against values computed here from the scene alone.
+    let (r0, gamma, kappa, rho0, mu) = (5.0e-9_f64, 0.0728_f64, 2.2e9_f64, 1000.0_f64, 0.6e-3_f64);
+    let close = |key: &str, want: f64, rel: f64| {
+        let got = number(&s, key);
+        assert!(
+            (got / want - 1.0).abs() < rel,
+            "{key} = {got:e}, expected {want:e} (within {rel:e})"
+        );
+    };
+    // A cube-sphere (4, 2): (n + 1)^3 + m (6 n^2 + 2) nodes, n^3 + 6 n^2 m elements.
+    assert_eq!(
+        (s["nodes"].as_u64(), s["elements"].as_u64(), s["surface_faces"].as_u64()),
+        (Some(321), Some(256), Some(96))
+    );
+    // Stepped to 20 ps with the auto step, below the stable step.
+    let (dt, steps) = (number(&s, "dt_s"), number(&s, "steps"));
+    assert!(dt > 0.0 && dt <= number(&s, "stable_dt_s"), "{s}");
+    close("end_time_s", steps * dt, 1e-12);
+    assert!((number(&s, "end_time_s") - 2.0e-11).abs() <= 0.5 * dt, "{s}");
+    // The drop holds its nominal volume, and the final radius is its volume's.
+    let v0 = 4.0 / 3.0 * std::f64::consts::PI * r0.powi(3);
+    close("initial_volume_m3", v0, 1e-12);
+    let r = (3.0 * number(&s, "final_volume_m3") / (4.0 * std::f64::consts::PI)).cbrt();
+    close("final_radius_m", r, 1e-12);
+    close("volume_ratio", number(&s, "final_volume_m3") / v0, 1e-12);
+    close("laplace_pressure_pa", 2.0 * gamma / r, 1e-12);
+    // The compressible Young-Laplace radius solves 3 kappa ln(r0 / R) = 2 gamma / R.
+    let ryl = number(&s, "young_laplace_radius_m");
+    assert!((3.0 * kappa * (r0 / ryl).ln() * ryl / (2.0 * gamma) - 1.0).abs() < 1e-9, "{ryl:e}");
+    // Rayleigh's period 2 pi sqrt(rho R^3 / (8 gamma)) with rho R^3 = rho0 r0^3
+    // (mass is conserved), Lamb's rate 5 mu / (rho R^2).
+    close(
+        "rayleigh_period_s",
+        2.0 * std::f64::consts::PI * (rho0 * r0.powi(3) / (8.0 * gamma)).sqrt(),
+        1e-12,
+    );
+    close("lamb_decay_rate_per_s", 5.0 * mu * r / (rho0 * r0.powi(3)), 1e-12);
+    // Viscosity only takes energy out.
+    assert!(number(&s, "final_energy_j") < number(&s, "initial_energy_j"), "{s}");
+    // 20 ps is under a quarter of the period: no fit, and the summary says why.
+    assert!(s["period_s"].is_null() && s["decay_rate_per_s"].is_null(), "{s}");
+    assert!(s["fit_note"].as_str().is_some_and(|n| n.contains("zero crossings")), "{s}");
     // Frames at 0, 5, 10, 15 ps and the end.
     let pvd = std::fs::read_to_string(out.join("liquid.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 5, "{pvd}");
@@ -93,22 +127,19 @@ fn run_writes_vtk_csv_and_summary() {
     let header = lines.next().unwrap();
     assert!(header.starts_with("t_s,step,semi_axis_1_m"), "{header}");
     assert_eq!(lines.count(), 5);
-    // An independent reader, where available (CI installs meshio).
-    let check = Command::new("python3")
-        .args(["-c", "import sys, meshio; m = meshio.read(sys.argv[1]); assert m.points.shape == (%d, 3), m.points.shape; assert 'pressure_pa' in m.cell_data and 'velocity_m_per_s' in m.point_data; print('ok')", out.join("liquid_000004.vtu").to_str().unwrap()].map(|a| a.replace("%d", &s["nodes"].to_string())))
-        .output();
-    // Under CI=true the reader must be there (.ci/run installs it).
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    match check {
-        Ok(o) if !ci && String::from_utf8_lossy(&o.stderr).contains("No module named") => {
-            eprintln!("meshio not installed; skipped the independent VTK read")
-        }
-        Ok(o) => assert!(
-            o.status.success(),
-            "meshio could not read the frame: {}",
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        Err(e) => assert!(!ci, "python3 not found under CI: {e}"),
+    // An independent reader (skipped where meshio is not installed; required under CI=true).
+    let frame = out.join("liquid_000004.vtu");
+    let check = format!(
+        "import sys, meshio; m = meshio.read(sys.argv[1]); assert m.points.shape == ({}, 3), m.points.shape; \
+         assert 'pressure_pa' in m.cell_data and 'velocity_m_per_s' in m.point_data; print('ok')",
+        s["nodes"]
+    );
+    if let Some(o) = test_support::python_check(
+        "independent VTK read (meshio)",
+        &["meshio"],
+        &["-c", &check, frame.to_str().unwrap()],
+    ) {
+        assert_eq!(o.trim(), "ok");
     }
 }
 
@@ -117,7 +148,7 @@ fn unstable_run_exits_with_code_3_and_keeps_its_output() {
     let text = SMALL
         .replace("dt_s = \"auto\"", "dt_s = 3.0e-12")
         .replace("end_time_s = 2.0e-11", "end_time_s = 1.0e-9");
-    let (output, out) = run_binary(&text, "unstable");
+    let (output, out, _dir) = run_binary(&text, "unstable");
     assert_eq!(output.status.code(), Some(3), "{}", String::from_utf8_lossy(&output.stderr));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
@@ -135,7 +166,7 @@ fn unstable_run_exits_with_code_3_and_keeps_its_output() {
 #[test]
 fn scene_with_a_substrate_is_refused_with_the_key() {
     let text = SMALL.replace("l2_perturbation = 0.05\n", "").replace("[capillarity]", "[substrate]\nkind = \"rigid-plate\"\n[adhesion]\nsigma_m = 3.05e-10\nepsilon_j = 8.4725e-21\nbeta_liquid_per_m3 = 3.33e28\nbeta_solid_per_m3 = 8.47e28\ncutoff_m = 1.5e-9\n[capillarity]\ntarget_contact_angle_deg = 50.0");
-    let (output, _) = run_binary(&text, "substrate");
+    let (output, _, _dir) = run_binary(&text, "substrate");
     // Bad input for this command: exit code 2, as for any scene error.
     assert_eq!(output.status.code(), Some(2));
     assert!(

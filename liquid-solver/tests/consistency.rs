@@ -104,6 +104,7 @@ fn free_drop_conserves_linear_and_angular_momentum() {
     let p0 = solver.linear_momentum();
     let l0 = solver.angular_momentum();
     let mass = solver.total_mass_kg();
+    let (c0, k0) = (solver.centre_of_mass(), solver.kinetic_energy_j());
     let vmax = solver.velocities().iter().map(|v| v.norm()).fold(0.0, f64::max);
     for _ in 0..300 {
         solver.step().unwrap();
@@ -118,8 +119,24 @@ fn free_drop_conserves_linear_and_angular_momentum() {
         "angular momentum drift {dl:e} against {:e}",
         mass * vmax * r
     );
-    // The drop did move and deform.
-    assert!(solver.kinetic_energy_j() > 0.0);
+    // The centre of mass drifts at p0 / M, to round-off.
+    let drift = p0 * (solver.time_s() / mass);
+    let dc = (solver.centre_of_mass() - c0 - drift).norm();
+    assert!(
+        dc < 1e-12 * drift.norm(),
+        "centre of mass off its drift by {dc:e} m of {:e} m",
+        drift.norm()
+    );
+    // The forces did work: the kinetic energy about the centre of mass went
+    // from 1.23e-20 J to 2.67e-20 J when measured (x 2.17, the ellipsoid
+    // pulled toward a sphere while viscosity damps the stir); bar: within a
+    // third of that ratio. Without forces it would stay 1.
+    let k_drift = 0.5 * p0.norm_squared() / mass;
+    let ratio = (solver.kinetic_energy_j() - k_drift) / (k0 - k_drift);
+    assert!(
+        (ratio - 2.17).abs() < 0.72,
+        "kinetic energy about the centre of mass x {ratio} (bar: 2.17 +- 0.72)"
+    );
 }
 
 #[test]
@@ -158,8 +175,11 @@ fn energy_is_conserved_without_viscosity() {
     let mut config = water(None);
     config.material.viscosity_pa_s = 0.0;
     let mut solver = LiquidSolver::new(coarse_drop(), config).unwrap();
-    let e0 = liquid_solver::diagnostics::diagnostics(&mut solver).unwrap().total_energy_j();
-    let mut worst: f64 = 0.0;
+    let d0 = liquid_solver::diagnostics::diagnostics(&mut solver).unwrap();
+    // The drop starts at rest: all its kinetic energy is released stored and
+    // surface energy. Measure the error against that exchanged energy, not
+    // against the total, which is mostly the surface energy that stays put.
+    let (mut worst, mut exchanged): (f64, f64) = (0.0, 0.0);
     // Without viscosity nothing damps the liquid's shear-free mesh modes and a
     // Lagrangian mesh eventually tangles; 300 steps stay well clear of that.
     for _ in 0..15 {
@@ -167,11 +187,24 @@ fn energy_is_conserved_without_viscosity() {
             solver.step().unwrap();
         }
         let d = liquid_solver::diagnostics::diagnostics(&mut solver).unwrap();
-        worst = worst.max((d.total_energy_j() - e0).abs());
+        worst = worst.max((d.total_energy_j() - d0.total_energy_j()).abs());
+        exchanged = exchanged
+            .max(d.kinetic_energy_j)
+            .max((d.surface_energy_j - d0.surface_energy_j).abs());
     }
-    // Central differences conserve a shadow energy: the error stays bounded
-    // at O(dt^2), well below the surface energy that drives the motion.
-    assert!(worst < 1e-3 * e0, "energy error {worst:e} of {e0:e} J");
+    let rel = worst / exchanged;
+    println!(
+        "energy error {worst:e} J of {exchanged:e} J exchanged ({rel:e}); total {:e} J",
+        d0.total_energy_j()
+    );
+    // Central differences conserve a shadow energy: the error stays bounded at
+    // O(dt^2), 3.43e-3 of the exchanged energy when measured; bar: that plus a
+    // third. A capillary force 2 % off the gradient of the surface energy
+    // makes it 1.9e-2.
+    assert!(
+        rel < 4.6e-3,
+        "energy error {worst:e} J of {exchanged:e} J exchanged: {rel:e} (bar: 4.6e-3)"
+    );
 }
 
 /// Runs `steps` steps of a perturbed drop in a pool of `threads` threads and

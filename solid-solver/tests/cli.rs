@@ -12,16 +12,18 @@ fn scenes() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes")
 }
 
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("solid-solver-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh temporary directory, removed when the guard drops (a failing test too).
+fn temp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("solid-solver-test-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 #[test]
-fn elastic_wave_scene_measures_the_dilatational_speed_within_one_percent() {
-    let out = temp("wave");
+fn elastic_wave_scene_measures_the_dilatational_speed() {
+    let tmp = temp("wave");
+    let out = tmp.path();
     let st = bin()
         .args([
             "run",
@@ -43,18 +45,25 @@ fn elastic_wave_scene_measures_the_dilatational_speed_within_one_percent() {
         "wave speed {c:.2} m/s, analytic {c0:.2} m/s, error {:+.4} %",
         100.0 * (c / c0 - 1.0)
     );
-    assert!((c / c0 - 1.0).abs() < 0.01);
+    // -0.0053 % when measured (the grid's dispersion); bar: within a third
+    // of it, either way. A 2 % error in lambda moves it by +0.5 %.
+    let err = c / c0 - 1.0;
+    assert!(
+        (err + 5.3e-5).abs() < 1.8e-5,
+        "wave speed error {:+.4} % (bar: -0.0053 % +- 0.0018 %)",
+        100.0 * err
+    );
     // Outputs: pvd, frames and the CSV time series.
     assert!(out.join("elastic-wave.pvd").is_file());
     assert!(out.join("elastic-wave_000000.vtu").is_file());
     let csv = std::fs::read_to_string(out.join("elastic-wave.csv")).unwrap();
     assert!(csv.lines().count() > 100 && csv.starts_with("time_s,"));
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn instability_exits_with_code_3_naming_step_element_and_stable_dt() {
-    let dir = temp("unstable");
+    let tmp = temp("unstable");
+    let dir = tmp.path();
     let text = std::fs::read_to_string(scenes().join("substrate-load.toml"))
         .unwrap()
         .replace("dt_s = \"auto\"", "dt_s = 6.0e-13");
@@ -78,12 +87,12 @@ fn instability_exits_with_code_3_naming_step_element_and_stable_dt() {
     );
     // The CSV written so far survives.
     assert!(dir.join("out/substrate-load.csv").is_file());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn bad_scene_exits_with_code_2_naming_the_key() {
-    let dir = temp("bad");
+    let tmp = temp("bad");
+    let dir = tmp.path();
     let text = std::fs::read_to_string(scenes().join("elastic-wave.toml"))
         .unwrap()
         .replace("poisson_ratio = 0.34", "poisson_ratio = 0.5");
@@ -96,12 +105,12 @@ fn bad_scene_exits_with_code_2_naming_the_key() {
     let err = String::from_utf8_lossy(&st.stderr);
     assert_eq!(st.status.code(), Some(2), "{err}");
     assert!(err.contains("substrate.poisson_ratio"), "{err}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn substrate_load_scene_settles_with_the_base_reaction_balancing_the_load() {
-    let out = temp("load");
+    let tmp = temp("load");
+    let out = tmp.path();
     let st = bin()
         .args([
             "run",
@@ -121,5 +130,4 @@ fn substrate_load_scene_settles_with_the_base_reaction_balancing_the_load() {
     assert!(load < -7.5e-8 && load > -8.5e-8, "{load:e}");
     assert!((r + load).abs() < 1e-3 * load.abs(), "reaction {r:e} N vs load {load:e} N");
     assert!(s["top_centre_displacement_z_m"].as_f64().unwrap() < 0.0);
-    let _ = std::fs::remove_dir_all(&out);
 }

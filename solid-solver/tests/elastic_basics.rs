@@ -127,15 +127,28 @@ fn small_strain_uniaxial_matches_hooke() {
     let (ezz, exx) = strains(&s);
     let e_want = sigma / mat.youngs_modulus_pa();
     let nu_want = mat.poisson_ratio();
-    let err_e = (ezz / e_want - 1.0).abs();
-    let err_nu = (-exx / ezz / nu_want - 1.0).abs();
+    // Strain error (the modulus error with the opposite sign) and Poisson error.
+    let err_e = ezz / e_want - 1.0;
+    let err_nu = -exx / ezz / nu_want - 1.0;
     println!(
-        "uniaxial: eps_zz = {ezz:e} (Hooke {e_want:e}, error {:.4} %), nu = {:.5} (error {:.4} %)",
+        "uniaxial: eps_zz = {ezz:e} (Hooke {e_want:e}, error {:+.4} %), nu = {:.5} (error {:+.4} %)",
         100.0 * err_e,
         -exx / ezz,
         100.0 * err_nu
     );
-    assert!(err_e < 0.005 && err_nu < 0.005);
+    // -0.0218 % and +0.0067 % when measured (finite strain: the load acts on
+    // the current area); bars: within a third of each, either way. A 2 %
+    // error in lambda moves nu by +0.6 % and E by +0.2 %.
+    assert!(
+        (err_e + 2.18e-4).abs() < 0.73e-4,
+        "strain error {:+.4} % (bar: -0.0218 % +- 0.0073 %)",
+        100.0 * err_e
+    );
+    assert!(
+        (err_nu - 0.67e-4).abs() < 0.22e-4,
+        "Poisson error {:+.4} % (bar: +0.0067 % +- 0.0022 %)",
+        100.0 * err_nu
+    );
     // The roller reaction balances the load.
     // (The traction acts per current area, slightly smaller than 1 nm^2.)
     let r = s.reaction_force();

@@ -37,7 +37,7 @@ fn copper_surface_is_stable_on_the_paper_substrate() {
 }
 
 #[test]
-#[ignore = "bisection over the bulk modulus, about a minute: cargo test -p solid-solver --test stability -- --ignored --nocapture"]
+#[ignore = "bisection over the bulk modulus, about 30 s: cargo test --release -p solid-solver --test stability -- --ignored --nocapture"]
 fn stability_threshold_of_the_copper_surface() {
     let (mut lo, mut hi) = (1e9, 1.2e11);
     assert_eq!(negative_modes(hi), Some(0));
@@ -53,6 +53,13 @@ fn stability_threshold_of_the_copper_surface() {
         }
     }
     println!("threshold E between {lo:.4e} and {hi:.4e} Pa (G = E / 2.68 = {:.4e} Pa)", hi / 2.68);
+    // The README's 4.6e10 Pa: the 2 % bracket the bisection ends on
+    // (4.538e10 to 4.624e10 Pa when measured) must lie within 4.6e10 Pa +- 2 %.
+    let claim = 4.6e10;
+    assert!(
+        lo > claim / 1.02 && hi < claim * 1.02,
+        "threshold between {lo:.4e} and {hi:.4e} Pa (bar: within 4.6e10 Pa +- 2 %)"
+    );
 }
 
 /// Largest displacement from the surface-tension equilibrium after `steps`

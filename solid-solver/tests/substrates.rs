@@ -213,6 +213,11 @@ fn every_kind_behind_one_interface() {
         p.advance(dt, &partner).unwrap();
         let after = p.state().clone();
         let f = after.force;
+        if let Some(e) = p.substrate().as_elastic() {
+            // What the participant reports is what it applied to the substrate.
+            let applied = e.total_external_force();
+            assert!((applied - f).norm() <= 1e-12 * f.norm(), "applied {applied:?}, reported {f:?}");
+        }
         if tolerance.is_finite() {
             // The substrate is pulled up by what pulls the liquid down.
             assert!(

@@ -115,14 +115,24 @@ fn strip_with_top_surface_stress_contracts_and_bends_as_plate_theory() {
         lambda_s_n_per_m: 30.0,
         mu_s_n_per_m: 10.0,
     });
-    assert!(e0.abs() < 0.02 && ek.abs() < 0.02, "contraction {e0:+.4}, curvature {ek:+.4}");
+    // +0.236 % and -0.461 % when measured (the README's figures); bars:
+    // within a third of each, either way.
+    assert!(
+        (e0 - 2.36e-3).abs() < 0.79e-3 && (ek + 4.61e-3).abs() < 1.54e-3,
+        "contraction {e0:+.5}, curvature {ek:+.5} (bars: +0.236 % +- 0.079 %, -0.461 % +- 0.154 %)"
+    );
     // The paper's negative mu_S (K_s = -1.6 N/m), same small tension.
     let (e0, ek) = check_bending(SurfaceParams {
         gamma_s_n_per_m: 0.01,
         lambda_s_n_per_m: 15.6,
         mu_s_n_per_m: -8.6,
     });
-    assert!(e0.abs() < 0.02 && ek.abs() < 0.02, "contraction {e0:+.4}, curvature {ek:+.4}");
+    // +0.016 % and -0.686 % when measured; bars: the curvature within a
+    // third of it, the contraction (near zero) within the first case's bar.
+    assert!(
+        (e0 - 0.16e-3).abs() < 0.79e-3 && (ek + 6.86e-3).abs() < 2.29e-3,
+        "contraction {e0:+.5}, curvature {ek:+.5} (bars: +0.016 % +- 0.079 %, -0.686 % +- 0.229 %)"
+    );
 }
 
 /// Exact (nonlinear) homogeneous state of a plane-strain slab with the
@@ -170,7 +180,12 @@ fn slab_with_membranes_on_both_faces_contracts_uniformly() {
         "two-face contraction: top {top:e}, bottom {bot:e}; exact {want:e} (error {:+.4} %), linearised {linear:e}",
         100.0 * (top / want - 1.0)
     );
-    assert!((top / want - 1.0).abs() < 0.02 && (bot / want - 1.0).abs() < 0.02);
+    // A homogeneous state is exact on the mesh: 1.4e-14 when measured; bar:
+    // the Newton tolerance (1e-10).
+    assert!(
+        (top / want - 1.0).abs() < 1e-10 && (bot / want - 1.0).abs() < 1e-10,
+        "top {top:e}, bottom {bot:e}, exact {want:e}"
+    );
     // The in-plane strain is uniform away from the free end: no curvature.
     assert!(((top - bot) / want).abs() < 1e-3);
 }

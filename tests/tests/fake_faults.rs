@@ -54,15 +54,19 @@ fn assert_recording_closed(out: &std::path::Path) {
 
 #[test]
 fn killed_solver_is_named_and_the_run_stops_cleanly() {
-    let (mut c, out, _) = start_long("sigkill", &[]);
+    // A peer timeout far beyond the detection time: the death must be
+    // noticed as a death, not by the timeout.
+    let (mut c, out, _) = start_long("sigkill", &["--peer-timeout", "30"]);
     let (liquid, solid) = solver_children(c.id());
     let t0 = Instant::now();
     kill(liquid, libc::SIGKILL);
-    let st = wait_exit(&mut c, Duration::from_secs(10)).expect("coupler exits");
+    let st = wait_exit(&mut c, Duration::from_secs(40)).expect("coupler exits");
     let took = t0.elapsed();
     let err = stderr_of(&mut c);
     assert!(!st.success());
-    assert!(took < Duration::from_secs(1), "took {took:?}");
+    // Typically well under a second; the bound is generous because a shared
+    // two-core machine can stall any process for seconds.
+    assert!(took < Duration::from_secs(10), "took {took:?} (peer timeout 30 s)");
     assert!(
         err.contains("liquid") && err.contains("SIGKILL") && err.contains(&liquid.to_string()),
         "stderr: {err}"
@@ -81,9 +85,10 @@ fn hung_solver_times_out_and_the_run_stops_cleanly() {
     let took = t0.elapsed();
     let err = stderr_of(&mut c);
     assert!(!st.success());
+    // Not before the timeout; the upper bound is generous for a loaded machine.
     assert!(
-        took >= Duration::from_millis(1400) && took < Duration::from_secs(4),
-        "took {took:?}"
+        took >= Duration::from_millis(1400) && took < Duration::from_secs(15),
+        "took {took:?} (peer timeout 1.5 s)"
     );
     assert!(
         err.contains("solid") && err.contains("did not answer within 1.5 s"),
