@@ -1180,7 +1180,8 @@ mod tests {
     #[test]
     fn reads_files_written_by_meshio() {
         use crate::vtk::{run_meshio, scratch_dir, write_vtu, VtuFrame};
-        let dir = scratch_dir("gmsh-meshio");
+        let tmp = scratch_dir("gmsh-meshio");
+        let dir = tmp.path();
         let m = crate::generators::cube_sphere(5e-9, 3, 2);
         let vtu = dir.join("ball.vtu");
         write_vtu(&vtu, &VtuFrame::hexahedra(&m.nodes, &m.elements)).unwrap();
@@ -1204,6 +1205,5 @@ mod tests {
         let bin = read_msh(&binary).unwrap();
         assert_eq!(bin.elements, m.elements);
         assert_eq!(bin.nodes, m.nodes);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
