@@ -20,6 +20,7 @@ mod scene_check;
 mod schemes;
 mod solvers;
 mod supervise;
+mod wetting;
 
 #[derive(Parser)]
 #[command(name = "coupler", version, about = "mmcl co-simulation coupler and tools")]

@@ -92,12 +92,22 @@ pub struct RunSummary {
     pub wall_per_exchange_s: f64,
     /// Messages recorded per topic.
     pub recorded: BTreeMap<String, u64>,
+    /// Wetting scenes: the force balance and the final contact measures.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wetting: Option<crate::wetting::WettingSummary>,
 }
 
 /// Runs `coupler run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     init_logging();
     let s = execute(args)?;
+    if let Some(w) = &s.wetting {
+        let target = w.target_angle_deg.map_or(String::new(), |t| format!(" (target {t} deg)"));
+        println!(
+            "contact angle {:.2} deg{target}, tilt {:.2} deg, contact radius {:.4e} m, base radius {:.4e} m, apex {:.4e} m; adhesion forces balance to {:.2e}",
+            w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
+        );
+    }
     println!(
         "{} run {}: {} steps, t = {:.6e} s, {} iterations, wall {:.3} s ({:.3e} s per exchange)",
         s.mode, s.run_id, s.steps, s.time_s, s.iterations, s.wall_s, s.wall_per_exchange_s
@@ -344,7 +354,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         None => BTreeMap::new(),
     };
     drop(_node);
-    let (steps, iterations, wall) = match result {
+    let (steps, iterations, wall, wetting) = match result {
         Ok(v) => v,
         Err(e) => return Err(with_notes(e, &notes)),
     };
@@ -364,6 +374,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         wall_s: wall,
         wall_per_exchange_s: if exchanges > 0 { wall / exchanges as f64 } else { 0.0 },
         recorded,
+        wetting,
     };
     write_json(&out.file("summary.json")?, &serde_json::to_value(&summary)?)?;
     Ok(summary)
@@ -399,14 +410,22 @@ fn attached_watch(run_id: &str, role: Role) -> ipc::Watch {
     })
 }
 
-/// The stepping loop; returns (steps, iterations, wall seconds).
+/// The stepping loop; returns (steps, iterations, wall seconds, the
+/// wetting summary of a wetting scene).
 fn step_loop(
     coupling: &mut Coupling,
     plan: &Plan,
     args: &RunArgs,
     out: &mut OutputDir,
     recorder: &mut Option<Recorder>,
-) -> anyhow::Result<(u64, u64, f64)> {
+) -> anyhow::Result<(u64, u64, f64, Option<crate::wetting::WettingSummary>)> {
+    let mut tracker = match &plan.bodies {
+        interface::scene::Bodies::Wetting { wetting, .. } => Some(crate::wetting::WettingTracker::new(match wetting {
+            interface::scene::Wetting::TargetAngle { degrees } => Some(*degrees),
+            interface::scene::Wetting::Tension { .. } => None,
+        })),
+        _ => None,
+    };
     let end_time = plan.time.end_time_s;
     let mut steps_csv = CsvSeries::create(
         &out.file("steps.csv")?,
@@ -426,6 +445,9 @@ fn step_loop(
     let mut record = |coupling: &mut Coupling, log: Option<(&StepLog, f64)>, rec: &mut Recorder| -> anyhow::Result<()> {
         let ol = coupling.link(Role::Liquid).observables()?;
         let os = coupling.link(Role::Solid).observables()?;
+        if let Some(t) = tracker.as_mut() {
+            t.observe(&ol, &os);
+        }
         let step = log.map(|l| l.0.step).unwrap_or(0);
         rec.record(
             step,
@@ -538,7 +560,12 @@ fn step_loop(
         );
     }
     bar.finish_and_clear();
-    Ok((coupling.steps(), iterations, started.elapsed().as_secs_f64()))
+    Ok((
+        coupling.steps(),
+        iterations,
+        started.elapsed().as_secs_f64(),
+        tracker.map(crate::wetting::WettingTracker::finish),
+    ))
 }
 
 fn prefixed(o: &Observables, p: &str) -> Vec<(String, f64)> {

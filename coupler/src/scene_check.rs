@@ -77,13 +77,35 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
         TimeStep::Fixed(dt) => (json!(dt), json!((plan.time.end_time_s / dt).ceil() as u64)),
         TimeStep::Auto => (json!("auto"), serde_json::Value::Null),
     };
-    let wetting = matches!(plan.bodies, Bodies::Wetting { .. });
+    let wetting = match &plan.bodies {
+        Bodies::Wetting {
+            liquid, adhesion, wetting, ..
+        } => {
+            let switch = adhesion.switch();
+            let gamma_gl = liquid.gamma_gl_n_per_m;
+            let gamma_w = wetting.gamma_w_n_per_m(gamma_gl, adhesion);
+            let target = match wetting {
+                interface::scene::Wetting::TargetAngle { degrees } => json!(degrees),
+                interface::scene::Wetting::Tension { .. } => serde_json::Value::Null,
+            };
+            json!({
+                "work_of_adhesion_j_per_m2": switch.work_of_adhesion_j_per_m2(),
+                "equilibrium_gap_m": switch.equilibrium_gap_m(),
+                "gamma_gl_n_per_m": gamma_gl,
+                "gamma_w_n_per_m": gamma_w,
+                "target_contact_angle_deg": target,
+                // Young's angle of these tensions: cos(theta) = (W - gamma_w) / gamma_GL.
+                "young_angle_deg": ((switch.work_of_adhesion_j_per_m2() - gamma_w) / gamma_gl).clamp(-1.0, 1.0).acos().to_degrees(),
+            })
+        }
+        _ => serde_json::Value::Null,
+    };
     Ok(json!({
         "scene": plan.name,
         "liquid": liquid,
         "substrate": substrate,
         "ignored_keys": plan.ignored_keys,
-        "adhesion": wetting,
+        "adhesion": !wetting.is_null(),
         "wetting": wetting,
         "coupling": {
             "scheme": plan.coupling.scheme,
@@ -128,6 +150,18 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
         println!(
             "  adhesion:  LJ 12-6, sigma {:e} m, epsilon {:e} J, cutoff {:e} m, eta {}",
             a.sigma_m, a.epsilon_j, a.cutoff_m, a.coarse_graining_eta
+        );
+    }
+    let w = &r["wetting"];
+    if !w.is_null() {
+        let f = |k: &str| w[k].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "  wetting:   W = {:.6} J/m^2 (truncated plate law at the equilibrium gap {:.4e} m), gamma_GL = {} N/m, gamma_w = W - gamma_GL cos(theta) = {:.6} N/m (Young angle {:.2} deg)",
+            f("work_of_adhesion_j_per_m2"),
+            f("equilibrium_gap_m"),
+            f("gamma_gl_n_per_m"),
+            f("gamma_w_n_per_m"),
+            f("young_angle_deg")
         );
     }
     for key in &plan.ignored_keys {

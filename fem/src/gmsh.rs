@@ -181,10 +181,7 @@ pub enum GmshError {
 pub fn read_msh(path: impl AsRef<Path>) -> Result<HexMesh, GmshError> {
     let path = path.as_ref();
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|error| GmshError::Io {
-        file: file.clone(),
-        error,
-    })?;
+    let bytes = std::fs::read(path).map_err(|error| GmshError::Io { file: file.clone(), error })?;
     parse_msh_bytes(&bytes, &file)
 }
 

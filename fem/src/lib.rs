@@ -18,11 +18,13 @@ pub mod quad4;
 pub mod quadrature;
 pub mod quality;
 pub mod surface;
+pub mod surface_quadrature;
 pub mod vtk;
 
 pub use generators::DropletMesh;
 pub use mesh::{HexMesh, MeshError, Quad};
 pub use surface::{SurfaceMesh, SurfacePoint};
+pub use surface_quadrature::{Refinement, SurfaceQuadrature};
 
 /// A point or vector in 3-D space, in metres (or the caller's length unit).
 pub type Vec3 = nalgebra::Vector3<f64>;

@@ -409,25 +409,18 @@ pub struct StepReport {
     pub substeps: u32,
 }
 
-/// Node tractions (Pa) from tractions `t` at the Gauss points `points`, 4
-/// per face in face order: area-weighted mean of the face-mean tractions
-/// around each node. A node repeated within a degenerate face counts once.
-/// Returns the node tractions and the total force `Σ t da` (N). Both solvers
-/// report their applied adhesion this way (`InterfaceState::tractions`, `force`).
-pub fn nodal_tractions(faces: &[Face], n_nodes: usize, t: &[Vec3], points: &[fem::SurfacePoint]) -> (Vec<Vec3>, Vec3) {
+/// Node tractions (Pa) from each face's force and area (N, m², as
+/// [`fem::SurfaceQuadrature::face_sums`] gives them): the area-weighted mean
+/// of the face-mean tractions around each node. A node repeated within a
+/// degenerate face counts once. Returns the node tractions and the total
+/// force (N), summed in face order. Both solvers report their applied
+/// adhesion this way (`InterfaceState::tractions`, `force`).
+pub fn nodal_tractions(faces: &[Face], n_nodes: usize, face_sums: &[(Vec3, f64)]) -> (Vec<Vec3>, Vec3) {
     let mut acc = vec![Vec3::zeros(); n_nodes];
     let mut area = vec![0.0; n_nodes];
     let mut force = Vec3::zeros();
-    for (f, face) in faces.iter().enumerate() {
-        let mut ft = Vec3::zeros();
-        let mut fa = 0.0;
-        for q in 0..4 {
-            let k = 4 * f + q;
-            let da = points[k].da;
-            ft += t[k] * da;
-            force += t[k] * da;
-            fa += da;
-        }
+    for (face, &(ft, fa)) in faces.iter().zip(face_sums) {
+        force += ft;
         let mut seen = [u32::MAX; 4];
         for (j, &n) in face.iter().enumerate() {
             if seen[..j].contains(&n) {
@@ -471,15 +464,8 @@ mod tests {
     fn nodal_tractions_average_faces_and_sum_the_force() {
         // Two unit faces sharing an edge, uniform traction on the first only.
         let faces = [[0, 1, 2, 3], [1, 4, 5, 2]];
-        let t: Vec<Vec3> = (0..8)
-            .map(|k| if k < 4 { Vec3::new(0.0, 0.0, -2.0) } else { Vec3::zeros() })
-            .collect();
-        let p = fem::SurfacePoint {
-            x: Vec3::zeros(),
-            n: Vec3::z(),
-            da: 0.25,
-        };
-        let (n, f) = nodal_tractions(&faces, 6, &t, &[p; 8]);
+        let sums = [(Vec3::new(0.0, 0.0, -2.0), 1.0), (Vec3::zeros(), 1.0)];
+        let (n, f) = nodal_tractions(&faces, 6, &sums);
         assert_eq!(f, Vec3::new(0.0, 0.0, -2.0));
         assert_eq!(n[0], Vec3::new(0.0, 0.0, -2.0));
         assert_eq!(n[1], Vec3::new(0.0, 0.0, -1.0));

@@ -333,6 +333,16 @@ fn plate_gap_attraction_and_work_of_adhesion() {
     assert!(plate_normal_traction_truncated(&law, a0c).abs() < 1e-12 * p_max());
     // The truncated gap moves by 4.4e-5 of itself at r_c = 5 sigma_0.
     assert!(((a0c / a0 - 1.0) - 4.386e-5).abs() < 1e-7, "{}", a0c / a0 - 1.0);
+    // The gap stiffness is the derivative of the traction (central
+    // differences, 1e-7 relative), -8.5e19 Pa/m at the equilibrium gap.
+    for a in [0.9 * a0c, a0c, 1.5 * a0c, 0.8 * NM, 1.4 * NM] {
+        let h = 1e-6 * a;
+        let fd = (plate_normal_traction_truncated(&law, a + h) - plate_normal_traction_truncated(&law, a - h)) / (2.0 * h);
+        let k = interface::adhesion::plate_gap_stiffness_truncated(&law, a);
+        assert!((k - fd).abs() < 1e-7 * k.abs().max(1e17), "{a:e}: {k:e} vs {fd:e}");
+    }
+    let k0 = interface::adhesion::plate_gap_stiffness_truncated(&law, a0c);
+    assert!((k0 / -8.5e19 - 1.0).abs() < 0.02, "{k0:e}");
     // Largest attraction.
     let am = max_attraction_gap(&law);
     let pm = plate_normal_traction(&inf, am);

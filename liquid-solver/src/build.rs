@@ -22,7 +22,7 @@ use crate::error::LiquidError;
 use crate::solver::LiquidSolver;
 use crate::Vec3;
 use fem::HexMesh;
-use interface::scene::{Bodies, LiquidBody, LiquidPlan, Plan, SceneError, TimeStep};
+use interface::scene::{Bodies, LiquidBody, LiquidPlan, Plan, SceneError, SubstratePlan, TimeStep};
 
 /// The liquid of a scene, ready to run.
 #[derive(Clone, Debug)]
@@ -46,7 +46,9 @@ impl LiquidBuild {
     pub fn from_plan(plan: &Plan) -> Result<Self, LiquidError> {
         let (liquid, gamma_w) = match &plan.bodies {
             Bodies::FreeLiquid { liquid } => (liquid, 0.0),
-            Bodies::Wetting { liquid, wetting, .. } => (liquid, wetting.gamma_w_n_per_m(liquid.gamma_gl_n_per_m)),
+            Bodies::Wetting {
+                liquid, wetting, adhesion, ..
+            } => (liquid, wetting.gamma_w_n_per_m(liquid.gamma_gl_n_per_m, adhesion)),
             Bodies::LoadedSubstrate { .. } => {
                 return Err(SceneError::Missing {
                     key: "liquid".into(),
@@ -59,8 +61,16 @@ impl LiquidBuild {
             LiquidBody::Sphere { l2_perturbation, .. } | LiquidBody::Ellipsoid { l2_perturbation, .. } => (l2_perturbation, Vec3::z()),
             _ => (0.0, Vec3::z()),
         };
+        let mesh = liquid_mesh(liquid)?;
+        if let Bodies::Wetting {
+            substrate: SubstratePlan::RigidPlate { top_z_m },
+            ..
+        } = &plan.bodies
+        {
+            starts_above_the_plate(&mesh, liquid, *top_z_m)?;
+        }
         Ok(Self {
-            mesh: liquid_mesh(liquid)?,
+            mesh,
             config: liquid_config(liquid, gamma_w, &plan.time.dt_s, plan.time.safety_factor),
             nominal_volume_m3: liquid.body.nominal_volume_m3(),
             l2_perturbation,
@@ -146,6 +156,27 @@ pub fn liquid_mesh(liquid: &LiquidPlan) -> Result<HexMesh, LiquidError> {
     Ok(mesh)
 }
 
+/// A drop must start clear of a rigid plate: the adhesion law has no value
+/// inside it. The volume scaling moves a sphere's surface out by (k - 1) R
+/// (module docs), nanometres for a micrometre drop, so the error says where
+/// the lowest node ended up and how high the centre must go.
+fn starts_above_the_plate(mesh: &HexMesh, liquid: &LiquidPlan, top_z_m: f64) -> Result<(), LiquidError> {
+    let lowest = mesh.nodes.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    if lowest > top_z_m {
+        return Ok(());
+    }
+    let [x, y, z] = liquid.center_m;
+    Err(SceneError::OutOfRange {
+        key: "liquid.center_m".into(),
+        value: format!("[{x:e}, {y:e}, {z:e}]"),
+        range: format!(
+            "a drop above the rigid plate at z = {top_z_m:e} m: the built drop's lowest node is at z = {lowest:e} m; raise center_m[2] by at least {:e} m",
+            top_z_m - lowest
+        ),
+    }
+    .into())
+}
+
 /// Moves every node by `offset` (m).
 fn translate(mesh: &mut HexMesh, offset: Vec3) {
     if offset != Vec3::zeros() {
@@ -198,5 +229,21 @@ mod tests {
         let z = b.mesh.nodes.iter().map(|p| p.z.abs()).fold(0.0, f64::max);
         let x = b.mesh.nodes.iter().map(|p| p.x.abs()).fold(0.0, f64::max);
         assert!(z > 1.05 * x, "{z} {x}");
+    }
+
+    #[test]
+    fn a_drop_scaled_into_the_plate_is_refused_with_the_height_it_needs() {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/large-droplet.toml")).unwrap();
+        let plan = Plan::from_toml_str(&text, "test", std::path::Path::new(".")).unwrap();
+        let b = LiquidBuild::from_plan(&plan).unwrap();
+        let lowest = b.mesh.nodes.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        assert!(lowest > 0.5e-9 && lowest < 0.8e-9, "{lowest:e}");
+        let low = text.replace("center_m = [0.0, 0.0, 5.01864e-6]", "center_m = [0.0, 0.0, 5.0006e-6]");
+        let plan = Plan::from_toml_str(&low, "test", std::path::Path::new(".")).unwrap();
+        let err = LiquidBuild::from_plan(&plan).unwrap_err().to_string();
+        assert!(
+            err.contains("liquid.center_m") && err.contains("raise center_m[2] by at least 1.7"),
+            "{err}"
+        );
     }
 }

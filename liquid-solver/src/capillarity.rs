@@ -72,6 +72,40 @@ pub fn face_tension(gamma_gl_n_per_m: f64, gamma_w_n_per_m: f64, w: f64) -> f64 
     gamma_gl_n_per_m * (1.0 - w) + gamma_w_n_per_m * w
 }
 
+/// How much a surface face wets the solid: its wetted fraction `w` in
+/// [0, 1] and the gradient of `w` with respect to the face centroid
+/// `c = (1/4) Σ_a x_a`, 1/m (`interface::adhesion::WettingSwitch` of the
+/// centroid's gap to the solid). The default is a dry face.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FaceWetting {
+    /// Wetted fraction w_f.
+    pub w: f64,
+    /// dw_f/dc, 1/m.
+    pub dw_dc: Vec3,
+}
+
+/// One face's surface energy `A [gamma_GL (1 - w) + gamma_w w]` with the
+/// wetted fraction of `wet`, and its exact gradient as nodal forces, J and N:
+///
+/// `F_a = -gamma(w) ∂A/∂x_a - A (gamma_w - gamma_GL) ∂w/∂x_a`,
+/// `∂w/∂x_a = (1/4) dw/dc`.
+///
+/// The second term pulls a face towards the solid where wetting lowers its
+/// energy (gamma_w < gamma_GL) and pushes it away where it raises it; it
+/// is what makes the capillary forces conservative when w depends on the gap.
+#[inline]
+pub fn face_response_wetted(x: &[Vec3; 4], gamma_gl_n_per_m: f64, gamma_w_n_per_m: f64, wet: &FaceWetting) -> (f64, f64, [Vec3; 4]) {
+    let gamma = face_tension(gamma_gl_n_per_m, gamma_w_n_per_m, wet.w);
+    let (area, energy, mut force) = face_response(x, gamma);
+    if wet.dw_dc != Vec3::zeros() {
+        let pull = wet.dw_dc * (-0.25 * area * (gamma_w_n_per_m - gamma_gl_n_per_m));
+        for f in &mut force {
+            *f += pull;
+        }
+    }
+    (area, energy, force)
+}
+
 /// One face's surface energy and capillary nodal forces `-gamma ∂A/∂x_a`,
 /// J and N.
 #[inline]
@@ -140,6 +174,38 @@ mod tests {
         let moment: Vec3 = (0..4).map(|a| x[a].cross(&f[a])).sum();
         assert!(sum.norm() < 1e-16, "{sum}");
         assert!(moment.norm() < 1e-15, "{moment}");
+    }
+
+    #[test]
+    fn wetted_face_forces_are_the_energy_gradient() {
+        // w(c) = exp(-k (c.z - z0)): a smooth stand-in for the gap switch.
+        let (k, z0) = (3.0, 0.05);
+        let wet_of = |x: &[Vec3; 4]| {
+            let c = (x[0] + x[1] + x[2] + x[3]) / 4.0;
+            let w = (-k * (c.z - z0)).exp().min(1.0);
+            FaceWetting {
+                w,
+                dw_dc: Vec3::new(0.0, 0.0, -k * w),
+            }
+        };
+        let (gl, gw) = (0.0728, 0.145);
+        let x = warped();
+        let (_, e0, f) = face_response_wetted(&x, gl, gw, &wet_of(&x));
+        let energy = |x: &[Vec3; 4]| face_response_wetted(x, gl, gw, &wet_of(x)).1;
+        assert!((e0 - energy(&x)).abs() < 1e-15);
+        let h = 1e-6;
+        for a in 0..4 {
+            for i in 0..3 {
+                let (mut xp, mut xm) = (x, x);
+                xp[a][i] += h;
+                xm[a][i] -= h;
+                let fd = -(energy(&xp) - energy(&xm)) / (2.0 * h);
+                assert!((fd - f[a][i]).abs() < 1e-9, "node {a} dir {i}: {fd} vs {}", f[a][i]);
+            }
+        }
+        // Without the gap term the forces are not the gradient.
+        let (_, _, plain) = face_response(&x, face_tension(gl, gw, wet_of(&x).w));
+        assert!((plain[0] - f[0]).norm() > 1e-3);
     }
 
     #[test]

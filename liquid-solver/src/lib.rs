@@ -21,6 +21,7 @@ pub mod analysis;
 pub mod build;
 pub mod capillarity;
 pub mod config;
+pub mod contact;
 pub mod diagnostics;
 pub mod element;
 pub mod error;
@@ -32,7 +33,7 @@ pub mod solver;
 pub use config::{CapillarityConfig, LiquidConfig, LiquidMaterial, TimeStepChoice};
 pub use error::LiquidError;
 pub use interface::guard::{Cause, Instability};
-pub use solver::{Evaluation, LiquidModel, LiquidSolver, LiquidState, PhaseTimes, StableTimeStep, StepLimit};
+pub use solver::{Energies, Evaluation, LiquidModel, LiquidSolver, LiquidState, PhaseTimes, StableTimeStep, StepLimit};
 
 /// A point or vector in 3-D, m (or m/s, N as the name says).
 pub type Vec3 = fem::Vec3;

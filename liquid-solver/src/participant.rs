@@ -2,32 +2,77 @@
 //! surface is its interface.
 //!
 //! Each coupling step, with the partner frozen (unilateral traction
-//! approximation, seed eq. (3.31)): the adhesive traction of the partner
-//! surface is evaluated at the 2x2 Gauss points of every liquid surface face
-//! (`interface::adhesion::tractions`, law with beta_k = liquid, beta_l =
-//! solid) and applied as consistent nodal forces; then the solver steps,
-//! subcycling when the coupling step exceeds its stable step.
+//! approximation, seed eq. (3.31)), the partner is prepared once
+//! ([`PreparedPartner`]; law with beta_k = liquid, beta_l = solid) and the
+//! liquid surface is cut into its target-side quadrature for it
+//! ([`PreparedPartner::target_quadrature`]: the faces' fan triangles,
+//! refined where the gap changes across a face). Each substep evaluates, at
+//! the current positions, the traction -u n at those points (applied as
+//! their consistent nodal forces) and, for every face, the wetted fraction
+//! of its centroid's gap and its gradient
+//! (`interface::adhesion::WettingSwitch`), which the capillary energy and
+//! its exact gradient use; then the solver steps. It subcycles when the
+//! coupling step exceeds its stable step, the bulk's and the LJ wall's
+//! together. Faces that cannot reach the partner stay dry and get no points.
 //!
 //! Reported per interface node: position, the solver's stored velocity
 //! (v^{n-1/2}) and the applied traction, as the area-weighted mean of the
 //! face-mean tractions of the faces around the node (Pa). `force` is the
-//! exact quadrature sum of the applied traction (N).
+//! exact quadrature sum of the applied traction (N). The observables add
+//! the adhesion and wetting forces at the current positions against the
+//! last partner (what a serial solid step evaluates too, so the two sides
+//! compare action with reaction), the contact measures of
+//! [`crate::contact`] against the solid's plane, the stable step and, for a
+//! rigid plate, the energy ledger (kinetic, bulk, surface, adhesion).
 
 use crate::build::LiquidBuild;
+use crate::capillarity::FaceWetting;
+use crate::contact::{measure, SurfaceEdges};
 use crate::error::LiquidError;
 use crate::solver::{LiquidSolver, LiquidState};
-use fem::SurfaceMesh;
-use interface::adhesion::{tractions, LjParams};
+use crate::Vec3;
+use fem::{SurfaceMesh, SurfacePoint, SurfaceQuadrature};
+use interface::adhesion::{
+    equilibrium_gap_truncated, plate_energy_truncated, plate_gap_stiffness_truncated, LjParams, PreparedPartner, WettingSwitch,
+};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
-use interface::scene::{Bodies, Plan};
+use interface::scene::{Bodies, Plan, SubstratePlan};
 use std::sync::Arc;
+
+/// The solid the liquid meets, as the scene describes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum SolidShape {
+    /// No substrate.
+    None,
+    /// A deformable solid whose top starts as the plane through the point
+    /// with the normal (the plane near the drop is measured each step).
+    Plane(Vec3, Vec3),
+    /// A rigid plate: point, unit normal.
+    RigidPlate(Vec3, Vec3),
+    /// A rigid sphere: no plane.
+    Sphere,
+}
 
 /// The liquid solver behind the coupling interface.
 pub struct LiquidParticipant {
     solver: LiquidSolver,
     law: Option<LjParams>,
+    switch: Option<WettingSwitch>,
+    /// Surface edges, for the contact line.
+    edges: SurfaceEdges,
+    /// The partner as prepared for the last step (for the observables).
+    partner: Option<PreparedPartner>,
+    /// The surface quadrature of the last step: refined where the gap to the
+    /// partner changes across a face, decided at the step's start.
+    rule: SurfaceQuadrature,
+    /// Σ_q |t_q| da_q of the last substep's adhesion, N: the scale the
+    /// balance of the two sides' forces is judged against.
+    force_abs_n: f64,
+    /// What the solid is, for the observables (known from the scene before
+    /// the first step, so every recorded step has the same observables).
+    solid: SolidShape,
     /// The interface: surface nodes (ascending global index) and faces over them.
     surface: SurfaceMesh,
     faces: Arc<[Face]>,
@@ -53,24 +98,51 @@ impl LiquidParticipant {
     /// law (beta_k = liquid, beta_l = solid; none without a substrate).
     pub fn from_plan(plan: &Plan) -> Result<Self, LiquidError> {
         let build = LiquidBuild::from_plan(plan)?;
-        let law = match &plan.bodies {
-            Bodies::Wetting { adhesion, .. } => Some(adhesion.law(Role::Liquid)),
-            _ => None,
+        let (law, solid) = match &plan.bodies {
+            Bodies::Wetting { adhesion, substrate, .. } => {
+                let top = |z: f64| SolidShape::Plane(Vec3::new(0.0, 0.0, z), Vec3::z());
+                let solid = match substrate {
+                    SubstratePlan::Elastic(e) => top(e.top_z_m),
+                    SubstratePlan::RigidPlate { top_z_m } => SolidShape::RigidPlate(Vec3::new(0.0, 0.0, *top_z_m), Vec3::z()),
+                    SubstratePlan::RigidSphere(_) => SolidShape::Sphere,
+                };
+                (Some(adhesion.law(Role::Liquid)), solid)
+            }
+            _ => (None, SolidShape::None),
         };
-        Ok(Self::new(build.solver()?, law))
+        let mut p = Self::new(build.solver()?, law);
+        p.solid = solid;
+        // A rigid plate is known before the first step: its wetting and
+        // energy ledger hold from step 0 on.
+        if let (SolidShape::RigidPlate(point, normal), Some(law), Some(switch)) = (p.solid, &p.law, &p.switch) {
+            let plate = PreparedPartner::new(law, &interface::adhesion::Partner::Plate { point, normal })?;
+            let wetting = p.face_wetting(&plate, switch);
+            p.solver.set_face_wetting(&wetting)?;
+            p.partner = Some(plate);
+            p.stable_dt_s = p.stable_dt_now();
+        }
+        Ok(p)
     }
 
-    /// Wraps a solver; `law` is the adhesion law (None: no adhesion).
+    /// Wraps a solver; `law` is the adhesion law (None: no adhesion), which
+    /// also sets the wetting switch.
     pub fn new(solver: LiquidSolver, law: Option<LjParams>) -> Self {
         let surface = SurfaceMesh::from_faces(solver.surface_faces());
+        let edges = SurfaceEdges::new(solver.surface_faces());
         let faces: Arc<[Face]> = surface.faces.iter().map(|f| f.map(|n| n as u32)).collect::<Vec<_>>().into();
         let positions = surface.gather(solver.positions());
         let velocities = surface.gather(solver.velocities());
         let mut p = Self {
+            rule: SurfaceQuadrature::uniform(faces.len()),
             state: InterfaceState::mesh(solver.time_s(), faces.clone(), positions, velocities),
             stable_dt_s: solver.stable_time_step().dt_s,
             solver,
+            switch: law.as_ref().map(WettingSwitch::new),
             law,
+            edges,
+            partner: None,
+            force_abs_n: 0.0,
+            solid: SolidShape::None,
             surface,
             faces,
             checkpoint: None,
@@ -94,16 +166,127 @@ impl LiquidParticipant {
         self.state.time = self.solver.time_s();
     }
 
-    fn step_once(&mut self, dt: f64, partner: &InterfaceState) -> Result<(), LiquidError> {
+    /// The wetting of every face from its centroid's gap to `partner`.
+    fn face_wetting(&self, partner: &PreparedPartner, switch: &WettingSwitch) -> Vec<FaceWetting> {
+        let x = self.solver.positions();
+        self.solver
+            .surface_faces()
+            .iter()
+            .map(|q| {
+                let c = q.nodes.iter().map(|&n| x[n]).sum::<Vec3>() * 0.25;
+                match partner.gap(c) {
+                    Some((g, grad)) => {
+                        let (w, dw) = switch.fraction(g);
+                        FaceWetting { w, dw_dc: grad * dw }
+                    }
+                    None => FaceWetting::default(),
+                }
+            })
+            .collect()
+    }
+
+    fn step_once(&mut self, dt: f64, partner: Option<&PreparedPartner>) -> Result<(), LiquidError> {
         self.solver.clear_external_forces();
-        if let (Some(p), Some(law)) = (partner.as_partner(), &self.law) {
-            let points = self.solver.surface_points();
-            let t = tractions(law, &p, &points)?;
-            self.solver.add_surface_tractions(&t)?;
-            (self.state.tractions, self.state.force) = nodal_tractions(&self.faces, self.surface.nodes.len(), &t, &points);
+        if let Some(p) = partner {
+            let points = self.solver.surface_points_with(&self.rule);
+            let t = p.tractions(&points)?;
+            self.solver.add_surface_tractions_with(&self.rule, &points, &t)?;
+            let sums = self.rule.face_sums(&t, &points);
+            (self.state.tractions, self.state.force) = nodal_tractions(&self.faces, self.surface.nodes.len(), &sums);
+            self.force_abs_n = t.iter().zip(&points).map(|(t, q)| t.norm() * q.da).sum();
+            if let Some(switch) = &self.switch {
+                let wetting = self.face_wetting(p, switch);
+                self.solver.set_face_wetting(&wetting)?;
+            }
         }
         self.solver.set_dt(dt);
         self.solver.step()
+    }
+
+    /// The stable step of the bulk solver and the adhesion together:
+    /// their stiffnesses add at a node (a surface node is held by its
+    /// elements and by the wall at once), so the squared frequencies add,
+    /// 1 / dt^2 = 1 / dt_bulk^2 + 1 / dt_adhesion^2, taking the worst nodes
+    /// of each to coincide. (The smaller of the two alone is not enough:
+    /// a spread drop's thin bottom elements and the LJ wall then set the
+    /// wetted film hammering on the plate at the seed's 5 fs.)
+    fn stable_dt_now(&self) -> f64 {
+        let bulk = self.solver.stable_time_step().dt_s;
+        match &self.partner {
+            Some(p) => {
+                let a = self.adhesion_stable_dt(p);
+                1.0 / (bulk.powi(-2) + a.powi(-2)).sqrt()
+            }
+            None => bulk,
+        }
+    }
+
+    /// The largest stable step of the adhesion's gap stiffness against
+    /// `partner`, s: 2 sqrt(m_a / k_a) over the surface nodes a, with
+    /// k_a = A_a |dp_c/dg| the plate law's gap stiffness (at 0.95 of the
+    /// node's gap, looking a little ahead, and at no less than half the
+    /// equilibrium gap) times the node's share A_a of the surface area.
+    /// The bulk estimate knows nothing of it, and stretched contact-line
+    /// faces (area grows, mass does not) bring it near the seed's step.
+    fn adhesion_stable_dt(&self, partner: &PreparedPartner) -> f64 {
+        let law = partner.law();
+        let floor = 0.5 * equilibrium_gap_truncated(law);
+        let (x, mass) = (self.solver.positions(), self.solver.masses());
+        let mut area = vec![0.0; x.len()];
+        for q in self.solver.surface_faces() {
+            let a = fem::surface::quad_area(&q.nodes.map(|n| x[n]));
+            for &n in &q.nodes {
+                area[n] += 0.25 * a;
+            }
+        }
+        self.surface
+            .nodes
+            .iter()
+            .filter_map(|&n| {
+                let (g, _) = partner.gap(x[n])?;
+                let k = area[n] * plate_gap_stiffness_truncated(law, (0.95 * g).max(floor)).abs();
+                (k > 0.0).then(|| 2.0 * (mass[n] / k).sqrt())
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The solid's plane near the wetted faces (or near the whole drop
+    /// before anything is wetted), from the partner of the last step.
+    fn plane(&self) -> Option<(Vec3, Vec3)> {
+        let nominal = match self.solid {
+            SolidShape::Plane(p0, e) | SolidShape::RigidPlate(p0, e) => Some((p0, e)),
+            SolidShape::Sphere | SolidShape::None => return None,
+        };
+        let Some(p) = self.partner.as_ref() else {
+            return nominal;
+        };
+        let x = self.solver.positions();
+        let faces = self.solver.surface_faces();
+        let centroid = |q: &fem::Quad| q.nodes.iter().map(|&n| x[n]).sum::<Vec3>() * 0.25;
+        let wetted: Vec<Vec3> = faces
+            .iter()
+            .zip(self.solver.face_wetting())
+            .filter(|(_, w)| w.w >= 0.5)
+            .map(|(q, _)| centroid(q))
+            .collect();
+        let near = if wetted.is_empty() {
+            p.plane(&faces.iter().map(centroid).collect::<Vec<_>>())
+        } else {
+            p.plane(&wetted)
+        };
+        near.or(nominal)
+    }
+
+    /// The adhesion energy of the liquid against a rigid plate,
+    /// `-Σ_q Phi(a_q) (n_q . e) da_q` over the adhesion's surface points
+    /// `points` (the divergence form of the volume integral of the
+    /// half-space's energy density over the liquid; its gradient is minus
+    /// the adhesion forces), J.
+    fn plate_adhesion_energy(law: &LjParams, point: Vec3, normal: Vec3, points: &[SurfacePoint]) -> f64 {
+        points
+            .iter()
+            .map(|q| -plate_energy_truncated(law, (q.x - point).dot(&normal)) * q.n.dot(&normal) * q.da)
+            .sum()
     }
 }
 
@@ -130,14 +313,30 @@ impl Participant for LiquidParticipant {
         let n = substeps(dt, self.stable_dt_s);
         let sub = dt / n as f64;
         let pool = self.pool.take();
+        let prepared = match (partner.as_partner(), &self.law) {
+            (Some(p), Some(law)) => Some(PreparedPartner::new(law, &p).map_err(|e| ParticipantError::Partner(e.to_string()))),
+            _ => None,
+        }
+        .transpose()?;
+        self.rule = match &prepared {
+            Some(p) => p.target_quadrature(self.solver.positions(), self.solver.surface_faces()),
+            None => SurfaceQuadrature::uniform(self.solver.surface_faces().len()),
+        };
         let r = match &pool {
-            Some(p) => p.install(|| (0..n).try_for_each(|_| self.step_once(sub, partner))),
-            None => (0..n).try_for_each(|_| self.step_once(sub, partner)),
+            Some(p) => p.install(|| (0..n).try_for_each(|_| self.step_once(sub, prepared.as_ref()))),
+            None => (0..n).try_for_each(|_| self.step_once(sub, prepared.as_ref())),
         };
         self.pool = pool;
+        self.partner = prepared;
         r.map_err(participant_error)?;
+        // The wetting of the final positions: what the energy of this state
+        // and its observables use (the next substep computes the same again).
+        if let (Some(p), Some(switch)) = (&self.partner, &self.switch) {
+            let wetting = self.face_wetting(p, switch);
+            self.solver.set_face_wetting(&wetting).map_err(participant_error)?;
+        }
         self.gather();
-        self.stable_dt_s = self.solver.stable_time_step().dt_s;
+        self.stable_dt_s = self.stable_dt_now();
         Ok(StepReport { substeps: n })
     }
 
@@ -160,9 +359,53 @@ impl Participant for LiquidParticipant {
         o.insert("volume_m3".into(), fem::surface::enclosed_volume(x, faces));
         o.insert("kinetic_energy_j".into(), self.solver.kinetic_energy_j());
         o.insert("surface_area_m2".into(), fem::surface::total_area(x, faces));
-        o.insert("adhesion_force_z_n".into(), self.state.force[2]);
+        // The adhesion at the current positions against the partner of the
+        // last step: the configuration a serial solid step evaluates too, so
+        // the two sides' forces compare action with reaction.
+        let points = self
+            .partner
+            .as_ref()
+            .map(|p| self.solver.surface_points_with(&p.target_quadrature(x, faces)));
+        let (force, force_abs) = match (&self.partner, &points) {
+            (Some(p), Some(points)) => match p.tractions(points) {
+                Ok(t) => (
+                    t.iter().zip(points.iter()).map(|(t, q)| t * q.da).sum::<Vec3>(),
+                    t.iter().zip(points.iter()).map(|(t, q)| t.norm() * q.da).sum(),
+                ),
+                Err(_) => (self.state.force, self.force_abs_n),
+            },
+            _ => (self.state.force, self.force_abs_n),
+        };
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            o.insert(format!("adhesion_force_{axis}_n"), force[k]);
+        }
+        o.insert("adhesion_force_abs_n".into(), force_abs);
+        let wf = self.solver.wetting_force();
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            o.insert(format!("wetting_force_{axis}_n"), wf[k]);
+        }
         let zmin = self.state.positions.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
         o.insert("lowest_z_m".into(), zmin);
+        o.insert("stable_dt_s".into(), self.stable_dt_s);
+        if let Some((p0, e)) = self.plane() {
+            let m = measure(x, faces, &self.edges, self.solver.face_wetting(), p0, e);
+            o.insert("contact_angle_deg".into(), m.contact_angle_deg);
+            o.insert("tilt_angle_deg".into(), m.tilt_angle_deg);
+            o.insert("contact_radius_m".into(), m.contact_radius_m);
+            o.insert("wetted_area_m2".into(), m.wetted_area_m2);
+            o.insert("apex_height_m".into(), m.apex_height_m);
+            o.insert("cap_radius_m".into(), m.cap_radius_m);
+            o.insert("base_radius_m".into(), m.cap_base_radius_m);
+            o.insert("contact_line_edges".into(), m.contact_line_edges as f64);
+        }
+        if let (SolidShape::RigidPlate(point, normal), Some(law), Some(points)) = (self.solid, &self.law, &points) {
+            let e = self.solver.energies();
+            let adhesion = Self::plate_adhesion_energy(law, point, normal, points);
+            o.insert("bulk_energy_j".into(), e.stored_j);
+            o.insert("surface_energy_j".into(), e.surface_j);
+            o.insert("adhesion_energy_j".into(), adhesion);
+            o.insert("total_energy_j".into(), e.kinetic_j + e.stored_j + e.surface_j + adhesion);
+        }
         o
     }
 

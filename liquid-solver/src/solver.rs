@@ -41,12 +41,12 @@
 //! [`LiquidSolver::evaluate`] computes from the current state: there is no
 //! cached result that could be stale.
 
-use crate::capillarity;
+use crate::capillarity::{self, FaceWetting};
 use crate::config::{LiquidConfig, TimeStepChoice};
 use crate::element::{self, ElementResponse, KernelMaterial};
 use crate::error::LiquidError;
 use crate::Vec3;
-use fem::{HexMesh, Quad, SurfacePoint};
+use fem::{HexMesh, Quad, SurfacePoint, SurfaceQuadrature};
 use interface::exchange::LengthMismatch;
 use interface::guard::{Cause, Instability};
 use rayon::prelude::*;
@@ -88,10 +88,13 @@ pub enum StepLimit {
 
 /// Stable time step estimate for explicit central differences.
 ///
-/// Per element, with the characteristic length `h = (mean_d 1/h_d^2)^(-1/2)`
-/// from the thicknesses `h_d = v_e / A_d` across its three pairs of opposite
+/// Per element, with the characteristic length `h = min_d h_d`, the least
+/// of the thicknesses `h_d = v_e / A_d` across its three pairs of opposite
 /// faces (`A_d` the pair's mean area; `h` is the edge for a cube, and a thin
-/// element is limited by its thin direction alone), dilatational wave
+/// element is limited by its thin direction alone: on the flattened cells
+/// under a spread drop, 0.105 x 0.90 x 0.90 nm, the viscous rate is
+/// 3.1 nu_L / h_z^2 by power iteration, where the mean of 1/h_d^2 would
+/// give 1.5 and a step twice the stable one), dilatational wave
 /// speed `c = sqrt(kappa / rho)` and longitudinal kinematic viscosity
 /// `nu_L = 2 mu / rho` (eq. 2.3 gives `mu (L + L^T)`: shear viscosity mu and
 /// bulk viscosity 2 mu / 3, so `4/3 mu + 2/3 mu = 2 mu`):
@@ -209,7 +212,7 @@ pub struct LiquidModel {
 #[derive(Clone, Debug)]
 struct Loads {
     external_force: Vec<Vec3>,
-    face_weight: Vec<f64>,
+    wetting: Vec<FaceWetting>,
 }
 
 /// Buffers of one force evaluation (per element, per face, per node).
@@ -232,6 +235,17 @@ pub struct LiquidSolver {
     initial_stable: StableTimeStep,
     initial_energy_j: f64,
     times: PhaseTimes,
+}
+
+/// The energies of a liquid state, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energies {
+    /// Kinetic energy of the stored velocities, J.
+    pub kinetic_j: f64,
+    /// Stored volumetric energy (2.3), J.
+    pub stored_j: f64,
+    /// Surface energy Σ_f gamma_f A_f, J.
+    pub surface_j: f64,
 }
 
 /// The forces of one state and what follows from them. Borrowed from the
@@ -257,15 +271,26 @@ impl LiquidModel {
         let n_nodes = x.len();
         let mut omega2_m = vec![0.0; n_nodes];
         let mut lambda_m = vec![0.0; n_nodes];
+        // 1 / h_e^2 per element in parallel, then scattered to the nodes in
+        // element order (deterministic).
+        let inv_h2_elem: Vec<f64> = self
+            .mesh
+            .elements
+            .par_iter()
+            .with_min_len(ELEMENT_CHUNK)
+            .map(|conn| {
+                let xe = conn.map(|n| x[n]);
+                let vol = element::volume_and_gradient(&xe).0;
+                // Thickness across each pair of opposite faces, h_d = v_e / mean area.
+                let area = |f: usize| capillarity::quad_area(&fem::hex8::FACES[f].map(|a| xe[a]));
+                (0..3)
+                    .map(|d| ((0.5 * (area(2 * d) + area(2 * d + 1))) / vol).powi(2))
+                    .fold(0.0, f64::max)
+            })
+            .collect();
         let mut h_elem = Vec::with_capacity(self.mesh.elements.len());
-        for (e, conn) in self.mesh.elements.iter().enumerate() {
-            let xe = conn.map(|n| x[n]);
-            let vol = element::volume_and_gradient(&xe).0;
-            // Thickness across each pair of opposite faces, h_d = v_e / mean area.
-            let area = |f: usize| capillarity::quad_area(&fem::hex8::FACES[f].map(|a| xe[a]));
-            let inv_h2: f64 = (0..3).map(|d| ((0.5 * (area(2 * d) + area(2 * d + 1))) / vol).powi(2)).sum::<f64>() / 3.0;
-            let h = 1.0 / inv_h2.sqrt();
-            h_elem.push(h);
+        for (e, (conn, &inv_h2)) in self.mesh.elements.iter().zip(&inv_h2_elem).enumerate() {
+            h_elem.push(1.0 / inv_h2.sqrt());
             let share = rho * self.ref_volume[e] / 8.0;
             for &n in conn {
                 omega2_m[n] += share * (C_WAVE * c).powi(2) * inv_h2;
@@ -351,7 +376,7 @@ impl LiquidModel {
         let t1 = std::time::Instant::now();
         let cap = self.config.capillarity;
         let faces = &self.faces;
-        let weights = &loads.face_weight;
+        let wetting = &loads.wetting;
         scratch
             .face
             .par_iter_mut()
@@ -359,8 +384,8 @@ impl LiquidModel {
             .enumerate()
             .for_each(|(f, out)| {
                 let xf = faces[f].nodes.map(|n| x[n]);
-                let gamma = capillarity::face_tension(cap.gamma_gl_n_per_m, cap.gamma_w_n_per_m, weights[f]);
-                let (area_m2, energy_j, force) = capillarity::face_response(&xf, gamma);
+                let (area_m2, energy_j, force) =
+                    capillarity::face_response_wetted(&xf, cap.gamma_gl_n_per_m, cap.gamma_w_n_per_m, &wetting[f]);
                 *out = FaceResponse { area_m2, energy_j, force };
             });
         let t2 = std::time::Instant::now();
@@ -479,7 +504,7 @@ impl LiquidSolver {
         let mut solver = Self {
             loads: Loads {
                 external_force: vec![Vec3::zeros(); n_nodes],
-                face_weight: vec![0.0; n_faces],
+                wetting: vec![FaceWetting::default(); n_faces],
             },
             scratch: Scratch {
                 elem: vec![
@@ -641,6 +666,12 @@ impl LiquidSolver {
         fem::surface::gauss_points(&self.state.positions_m, &self.model.faces)
     }
 
+    /// The points of `rule` (made for [`surface_faces`](Self::surface_faces))
+    /// in the current configuration.
+    pub fn surface_points_with(&self, rule: &SurfaceQuadrature) -> Vec<SurfacePoint> {
+        rule.points(&self.state.positions_m, &self.model.faces)
+    }
+
     /// Adds surface tractions, Pa, given at the points of
     /// [`surface_points`](Self::surface_points) (same order), to the external
     /// forces as consistent nodal forces `F_a = Σ_q N_a(q) t_q da_q`.
@@ -655,19 +686,53 @@ impl LiquidSolver {
         Ok(())
     }
 
-    /// Wetted fraction w_f of each surface face (0 free, 1 wetted).
-    pub fn face_weights(&self) -> &[f64] {
-        &self.loads.face_weight
+    /// Adds surface tractions, Pa, given at `points` (the points of `rule`
+    /// now, [`surface_points_with`](Self::surface_points_with), same order), to
+    /// the external forces as the rule's consistent nodal forces.
+    pub fn add_surface_tractions_with(
+        &mut self,
+        rule: &SurfaceQuadrature,
+        points: &[SurfacePoint],
+        tractions_pa: &[Vec3],
+    ) -> Result<(), LiquidError> {
+        LengthMismatch::check("surface quadrature faces", rule.face_count(), self.model.faces.len())?;
+        LengthMismatch::check("surface points", points.len(), rule.point_count())?;
+        LengthMismatch::check("surface tractions", tractions_pa.len(), rule.point_count())?;
+        rule.add_forces(&self.model.faces, points, tractions_pa, &mut self.loads.external_force);
+        Ok(())
     }
 
-    /// Sets the wetted fractions w_f in [0, 1] of the surface energy
-    /// `Σ_f A_f [gamma_GL (1 - w_f) + gamma_w w_f]`.
-    pub fn set_face_weights(&mut self, weights: &[f64]) -> Result<(), LiquidError> {
-        LengthMismatch::check("face weights", weights.len(), self.model.faces.len())?;
-        if let Some((i, w)) = weights.iter().enumerate().find(|(_, w)| !(0.0..=1.0).contains(*w)) {
-            return Err(LiquidError::Input(format!("face weight {i} = {w}: expected 0 <= w <= 1")));
+    /// The wetting of each surface face in force (dry by default).
+    pub fn face_wetting(&self) -> &[FaceWetting] {
+        &self.loads.wetting
+    }
+
+    /// The resultant of the capillary forces that come from the wetted
+    /// fractions' dependence on the gap, N: `-Σ_f A_f (gamma_w - gamma_GL)
+    /// dw_f/dc` (the rest of the capillary forces has no resultant). It is
+    /// an interaction with the solid: the solid feels its opposite.
+    pub fn wetting_force(&self) -> Vec3 {
+        let cap = self.model.config.capillarity;
+        let dg = cap.gamma_w_n_per_m - cap.gamma_gl_n_per_m;
+        let x = &self.state.positions_m;
+        self.model
+            .faces
+            .iter()
+            .zip(&self.loads.wetting)
+            .filter(|(_, w)| w.dw_dc != Vec3::zeros())
+            .map(|(f, w)| -w.dw_dc * (fem::surface::quad_area(&f.nodes.map(|n| x[n])) * dg))
+            .sum()
+    }
+
+    /// Sets the wetting of each surface face (its wetted fraction w_f in
+    /// [0, 1] and dw_f/dc) for the surface energy
+    /// `Σ_f A_f [gamma_GL (1 - w_f) + gamma_w w_f]` and its exact gradient.
+    pub fn set_face_wetting(&mut self, wetting: &[FaceWetting]) -> Result<(), LiquidError> {
+        LengthMismatch::check("face wetting", wetting.len(), self.model.faces.len())?;
+        if let Some((i, w)) = wetting.iter().enumerate().find(|(_, w)| !(0.0..=1.0).contains(&w.w)) {
+            return Err(LiquidError::Input(format!("face {i}: wetted fraction {} outside [0, 1]", w.w)));
         }
-        self.loads.face_weight.copy_from_slice(weights);
+        self.loads.wetting.copy_from_slice(wetting);
         Ok(())
     }
 
@@ -695,6 +760,26 @@ impl LiquidSolver {
             state: &self.state,
             loads: &self.loads,
             scratch: &self.scratch,
+        }
+    }
+
+    /// Kinetic, stored and surface energy of the current state, J, from a
+    /// force evaluation into buffers of its own (so it needs no `&mut`, for
+    /// observers between steps).
+    pub fn energies(&self) -> Energies {
+        let mut scratch = self.scratch.clone();
+        self.model
+            .evaluate(&self.state, &self.loads, &mut scratch, &mut PhaseTimes::default());
+        let e = Evaluation {
+            model: &self.model,
+            state: &self.state,
+            loads: &self.loads,
+            scratch: &scratch,
+        };
+        Energies {
+            kinetic_j: e.kinetic_energy_j(),
+            stored_j: e.stored_energy_j(),
+            surface_j: e.surface_energy_j(),
         }
     }
 

@@ -4,7 +4,7 @@
 //! step), the interface it describes is its surface, and a checkpoint
 //! repeats steps bitwise.
 
-use interface::adhesion::plate_stress_zz_truncated;
+use interface::adhesion::{plate_stress_zz_truncated, PreparedPartner};
 use interface::exchange::{Geometry, InterfaceState, Role};
 use interface::participant::Participant;
 use interface::scene::{Bodies, Plan};
@@ -36,7 +36,9 @@ beta_solid_per_m3 = 8.47e28
 cutoff_m = 1.5e-9
 [capillarity]
 gamma_gl_n_per_m = 0.0728
-target_contact_angle_deg = 50.0
+# A wetted face costs what a free one does, so the wetted fraction's gap
+# dependence adds no force: the adhesion is the only external one here.
+gamma_w_n_per_m = 0.0728
 [coupling]
 scheme = "serial-explicit"
 [time]
@@ -64,12 +66,15 @@ fn reported_adhesion_is_the_applied_force() {
     let law = adhesion.law(Role::Liquid);
     let mut p = LiquidParticipant::from_plan(&plan).unwrap();
     let plate = plate();
+    let prepared = PreparedPartner::new(&law, &plate.as_partner().unwrap()).unwrap();
     for step in 0..40 {
-        // The plate's closed form (2.18) at the surface Gauss points before
-        // the step, computed here: t = sigma_zz(z) (e_z . n) e_z.
-        let want: Vec3 = p
-            .solver()
-            .surface_points()
+        // The plate's closed form (2.18) at the surface points before the
+        // step (the target-side rule the liquid integrates adhesion with),
+        // computed here: t = sigma_zz(z) (e_z . n) e_z.
+        let (x, faces) = (p.solver().positions(), p.solver().surface_faces());
+        let want: Vec3 = prepared
+            .target_quadrature(x, faces)
+            .points(x, faces)
             .iter()
             .map(|q| Vec3::z() * (plate_stress_zz_truncated(&law, q.x.z) * q.n.z * q.da))
             .sum();
@@ -103,7 +108,17 @@ fn reported_adhesion_is_the_applied_force() {
     // The plate pulls the drop down, and the observable reports it.
     let f = p.state().force;
     assert!(f.z < 0.0 && f.xy().norm() < 1e-9 * f.z.abs(), "{f:?}");
-    assert_eq!(p.observables()["adhesion_force_z_n"], f.z);
+    // The observable is the adhesion at the current positions against the
+    // last partner (the configuration a serial solid step evaluates).
+    let (x, faces) = (p.solver().positions(), p.solver().surface_faces());
+    let now: f64 = prepared
+        .target_quadrature(x, faces)
+        .points(x, faces)
+        .iter()
+        .map(|q| plate_stress_zz_truncated(&law, q.x.z) * q.n.z * q.da)
+        .sum();
+    let reported = p.observables()["adhesion_force_z_n"];
+    assert!((reported - now).abs() <= 1e-12 * now.abs(), "{reported:e} vs {now:e}");
 }
 
 #[test]
@@ -159,4 +174,68 @@ fn describes_its_surface_and_repeats_steps_from_a_checkpoint() {
     assert_eq!(bits(&again.1), bits(&first.1), "solver states differ");
     assert_eq!((again.1.step, again.1.time_s.to_bits()), (first.1.step, first.1.time_s.to_bits()));
     assert_eq!(again.2.to_bits(), first.2.to_bits());
+}
+
+/// The drop of [`SCENE`] with its wetting tension calibrated for `angle`
+/// degrees and the viscosity `viscosity` Pa s.
+fn wetting_plan(angle: f64, viscosity: f64) -> Plan {
+    let scene = SCENE
+        .replace("gamma_w_n_per_m = 0.0728", &format!("target_contact_angle_deg = {angle}"))
+        .replace("viscosity_pa_s = 0.6e-3", &format!("viscosity_pa_s = {viscosity:e}"));
+    Plan::from_toml_str(&scene, "drop-above-plate", Path::new(".")).unwrap()
+}
+
+/// Runs `steps` steps of `dt` against the plate, returning the energy
+/// ledger's total after each (J) and the wetted area at the end (m²).
+fn ledger(plan: &Plan, steps: usize, dt: f64) -> (Vec<f64>, f64) {
+    let mut p = LiquidParticipant::from_plan(plan).unwrap();
+    let plate = plate();
+    let mut totals = vec![p.observables()["total_energy_j"]];
+    for _ in 0..steps {
+        p.advance(dt, &plate).unwrap();
+        totals.push(p.observables()["total_energy_j"]);
+    }
+    (totals, p.observables()["wetted_area_m2"])
+}
+
+/// Largest |E - E0| / |E0| the ledger may show without viscosity: what the
+/// target-side quadrature (tolerance 1e-3 of the largest attraction,
+/// re-decided each step) leaves on this coarse 3 nm drop (measured
+/// 2.1e-3 at 2 fs and at 1 fs alike, 2.7e-4 with the tolerance at 1e-5;
+/// 2.5e-5 on the 5 nm mesh-1 drop). The seed's traction (2.16) sigma . n in
+/// place of -u n gives 2.3e-2 here.
+const QUADRATURE_DRIFT: f64 = 4e-3;
+
+/// Without viscosity the adhesion, capillary (wetting included) and bulk
+/// forces are the gradient of the ledger's energy: the total holds while
+/// the drop falls onto the plate and wets it.
+#[test]
+fn energy_is_conserved_without_viscosity() {
+    let (totals, wetted) = ledger(&wetting_plan(50.0, 1e-7), 1500, 2e-15);
+    let e0 = totals[0];
+    let drift = totals.iter().map(|e| (e - e0).abs()).fold(0.0, f64::max) / e0.abs();
+    println!("3 ps, 2 fs steps: largest |E - E0| / |E0| = {drift:.3e}, wetted area {wetted:.3e} m^2");
+    assert!(wetted > 1e-18, "the drop wets the plate: {wetted:e} m^2");
+    assert!(drift < QUADRATURE_DRIFT, "energy drift {drift:e}");
+}
+
+/// With viscosity the total falls, and never climbs back by more than the
+/// quadrature noise of the inviscid run.
+#[test]
+fn energy_only_falls_with_viscosity() {
+    let (totals, _) = ledger(&wetting_plan(50.0, 0.6e-3), 1000, 5e-15);
+    let e0 = totals[0];
+    let mut low = e0;
+    let mut climb: f64 = 0.0;
+    for &e in &totals {
+        low = low.min(e);
+        climb = climb.max(e - low);
+    }
+    let fall = e0 - totals[totals.len() - 1];
+    println!(
+        "5 ps: energy fell by {fall:.3e} J ({:.2e} of E0); largest climb {climb:.3e} J",
+        fall / e0.abs()
+    );
+    assert!(fall > 10.0 * QUADRATURE_DRIFT * e0.abs(), "the drop dissipates: fell {fall:e} J");
+    assert!(climb <= QUADRATURE_DRIFT * e0.abs(), "climbed {climb:e} J");
 }

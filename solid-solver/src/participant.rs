@@ -4,21 +4,24 @@
 //!
 //! Each coupling step, with the partner frozen (unilateral traction
 //! approximation, seed eq. (3.32)): the elastic substrate evaluates the
-//! partner's adhesive traction at the Gauss points of its interface faces and
-//! holds it over the step's substeps; a rigid body evaluates the closed form
-//! at the partner's surface points to get its reaction force. Then it
-//! advances (the elastic one subcycles when the coupling step exceeds its
-//! stable step).
+//! partner's adhesive traction at the points of its target-side quadrature
+//! ([`interface::adhesion::PreparedPartner::target_quadrature`]), adds the
+//! reaction of the liquid's wetting energy and holds the nodal forces over
+//! the step's substeps; a rigid body evaluates the closed form at the
+//! partner's points to get its reaction force. Then it advances (the elastic
+//! one subcycles when the coupling step exceeds its stable step).
 //!
 //! Reported: elastic — interface node positions, velocities and the applied
 //! traction per node (area-weighted mean of the face-mean Gauss-point
 //! tractions, Pa), `force` the quadrature sum (N); rigid — the pose, no node
-//! tractions, `force` the reaction force (N).
+//! tractions, `force` the reaction force (N). The observables add the
+//! adhesion force and Σ|t| da and, for an elastic substrate, the wetting
+//! reaction.
 
 use crate::config::SolidConfig;
 use crate::substrate::{Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::LjParams;
+use interface::adhesion::{LjParams, WettingReaction};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
@@ -29,9 +32,15 @@ use std::sync::Arc;
 pub struct SolidParticipant {
     sub: Substrate,
     law: Option<LjParams>,
+    /// The reaction of the liquid's wetting energy (elastic substrates).
+    wetting: Option<WettingReaction>,
+    /// Its total on the substrate over the last step, N.
+    wetting_force: Vec3,
     faces: Arc<[Face]>,
     state: InterfaceState,
     checkpoint: Option<(SubstrateCheckpoint, InterfaceState)>,
+    /// Σ_q |t_q| da_q of the last step's adhesion (own or partner points), N.
+    force_abs_n: f64,
 }
 
 fn participant_error(e: SolidError) -> ParticipantError {
@@ -48,11 +57,22 @@ impl SolidParticipant {
     pub fn from_plan(plan: &Plan) -> Result<Self, SolidError> {
         let cfg = SolidConfig::from_plan(plan)?;
         let sub = Substrate::build(&cfg.substrate)?;
-        let law = match &plan.bodies {
-            Bodies::Wetting { adhesion, .. } => Some(adhesion.law(Role::Solid)),
-            _ => None,
+        let (law, wetting) = match &plan.bodies {
+            Bodies::Wetting {
+                adhesion, liquid, wetting, ..
+            } => {
+                let gamma_gl = liquid.gamma_gl_n_per_m;
+                let reaction = WettingReaction {
+                    switch: adhesion.switch(),
+                    excess_tension_n_per_m: wetting.gamma_w_n_per_m(gamma_gl, adhesion) - gamma_gl,
+                };
+                (Some(adhesion.law(Role::Solid)), Some(reaction))
+            }
+            _ => (None, None),
         };
-        Ok(Self::new(sub, law))
+        let mut p = Self::new(sub, law);
+        p.wetting = wetting;
+        Ok(p)
     }
 
     /// Wraps a substrate; `law` is the adhesion law (None: no adhesion).
@@ -64,9 +84,12 @@ impl SolidParticipant {
         Self {
             sub,
             law,
+            wetting: None,
+            wetting_force: Vec3::zeros(),
             faces,
             state,
             checkpoint: None,
+            force_abs_n: 0.0,
         }
     }
 
@@ -105,16 +128,23 @@ impl Participant for SolidParticipant {
         let mut force = Vec3::zeros();
         match (partner.mesh_parts(), &self.law) {
             (Some((pos, faces)), Some(law)) => {
-                let a = self.sub.adhesion_from_partner(law, pos, faces).map_err(participant_error)?;
+                let a = self
+                    .sub
+                    .adhesion_from_partner(law, pos, faces, self.wetting.as_ref())
+                    .map_err(participant_error)?;
                 force = a.force;
+                self.wetting_force = a.wetting_force;
+                self.force_abs_n = a.force_abs_n;
                 if self.sub.geometry() == Geometry::Mesh {
-                    self.state.tractions = nodal_tractions(&self.faces, self.state.node_count(), &a.tractions, &a.points).0;
+                    self.state.tractions = nodal_tractions(&self.faces, self.state.node_count(), &a.face_sums).0;
                 }
             }
             _ => {
                 if let Some(e) = self.sub.as_elastic_mut() {
                     let n = e.interface().n_points();
                     e.set_point_tractions(&vec![Vec3::zeros(); n]).map_err(participant_error)?;
+                    let nodes = e.mesh().n_nodes();
+                    e.set_nodal_forces(&vec![Vec3::zeros(); nodes]).map_err(participant_error)?;
                 }
             }
         }
@@ -143,7 +173,15 @@ impl Participant for SolidParticipant {
         o.insert("reaction_force_x_n".into(), r.x);
         o.insert("reaction_force_y_n".into(), r.y);
         o.insert("reaction_force_z_n".into(), r.z);
-        o.insert("adhesion_force_z_n".into(), self.state.force[2]);
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            o.insert(format!("adhesion_force_{axis}_n"), self.state.force[k]);
+        }
+        o.insert("adhesion_force_abs_n".into(), self.force_abs_n);
+        if self.wetting.is_some() && self.state.geometry == Geometry::Mesh {
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                o.insert(format!("wetting_force_{axis}_n"), self.wetting_force[k]);
+            }
+        }
         if self.state.geometry == Geometry::Mesh {
             let top = self.state.positions.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
             o.insert("lowest_interface_z_m".into(), top);

@@ -9,7 +9,7 @@
 
 use crate::{SolidError, Vec3};
 use fem::SurfacePoint;
-use interface::adhesion::{tractions, LjParams, Partner};
+use interface::adhesion::{LjParams, Partner, PreparedPartner};
 
 /// A piecewise-linear path of (time, position), held at its last point and
 /// at its first point before it starts.
@@ -99,7 +99,7 @@ impl MotionPath {
 /// Closed-form tractions of a rigid partner at points, and the reaction
 /// -sum t da on the rigid body (a serial sum in point order: deterministic).
 fn closed_form(law: &LjParams, partner: &Partner, points: &[SurfacePoint]) -> Result<(Vec<Vec3>, Vec3), SolidError> {
-    let t = tractions(law, partner, points)?;
+    let t = PreparedPartner::new(law, partner)?.tractions(points)?;
     let mut reaction = Vec3::zeros();
     for (ti, p) in t.iter().zip(points) {
         reaction -= ti * p.da;

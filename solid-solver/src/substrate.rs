@@ -6,16 +6,17 @@
 //! |---|---|---|---|---|
 //! | [`Substrate::advance`] | one explicit step | clock only | follows its path | clock only |
 //! | [`Substrate::write_state`] | interface node positions, velocities | plane | sphere | nothing |
-//! | [`Substrate::adhesion_from_partner`] | tractions on its own surface from a partner mesh | closed form at the partner's points | closed form at the partner's points | none |
+//! | [`Substrate::adhesion_from_partner`] | tractions on its own surface from a partner mesh, and the wetting reaction | closed form at the partner's points | closed form at the partner's points | none |
 //! | [`Substrate::reaction_force`] | support reaction at the fixed base and rollers | -sum of partner tractions | -sum of partner tractions | zero |
 //! | [`Substrate::checkpoint`] / [`Substrate::restore`] | the state, bitwise | pose and clock | pose and clock | clock |
 
 use crate::config::SubstrateConfig;
 use crate::elastic::{ElasticState, ElasticSubstrate};
 use crate::rigid::{RigidPlate, RigidSphere};
+use crate::statics::{solve_static, StaticOptions};
 use crate::{SolidError, Vec3};
-use fem::SurfacePoint;
-use interface::adhesion::{tractions, LjParams, Partner};
+use fem::{SurfacePoint, SurfaceQuadrature};
+use interface::adhesion::{LjParams, Partner, PartnerMesh, PreparedPartner, WettingReaction};
 use interface::exchange::{Face, Geometry, InterfaceState};
 
 /// A substrate of any kind.
@@ -53,11 +54,47 @@ pub struct Adhesion {
     /// Tractions, Pa: on this substrate's own surface points (elastic) or on
     /// the partner's (rigid).
     pub tractions: Vec<Vec3>,
-    /// The points the tractions act at (own or partner's, as above).
+    /// The points the tractions act at (own or partner's, as above): the
+    /// target-side adaptive rule of [`PreparedPartner::target_quadrature`].
     pub points: Vec<SurfacePoint>,
-    /// The total force on the substrate, N: sum t da (elastic), or the
-    /// reaction -sum t da of the partner's tractions (rigid).
+    /// Per face of the surface the points lie on (own or partner's): the
+    /// force Σ t da, N, and the area Σ da, m².
+    pub face_sums: Vec<(Vec3, f64)>,
+    /// The total force on the substrate, N: Σ t da (elastic), or the
+    /// reaction -Σ t da of the partner's tractions (rigid).
     pub force: Vec3,
+    /// Σ |t| da over the points, N: the scale the balance of the two
+    /// sides' forces is judged against.
+    pub force_abs_n: f64,
+    /// The reaction of the liquid's wetting energy on this substrate, N
+    /// (elastic, when a [`WettingReaction`] is given; zero otherwise).
+    pub wetting_force: Vec3,
+}
+
+impl Adhesion {
+    fn none() -> Self {
+        Adhesion {
+            tractions: Vec::new(),
+            points: Vec::new(),
+            face_sums: Vec::new(),
+            force: Vec3::zeros(),
+            force_abs_n: 0.0,
+            wetting_force: Vec3::zeros(),
+        }
+    }
+
+    fn new(tractions: Vec<Vec3>, points: Vec<SurfacePoint>, rule: &SurfaceQuadrature, force: Vec3) -> Self {
+        let face_sums = rule.face_sums(&tractions, &points);
+        let force_abs_n = tractions.iter().zip(&points).map(|(t, q)| t.norm() * q.da).sum();
+        Adhesion {
+            tractions,
+            points,
+            face_sums,
+            force,
+            force_abs_n,
+            wetting_force: Vec3::zeros(),
+        }
+    }
 }
 
 impl Substrate {
@@ -65,7 +102,16 @@ impl Substrate {
     pub fn build(cfg: &SubstrateConfig) -> Result<Self, SolidError> {
         Ok(match cfg {
             SubstrateConfig::Elastic { geometry, elastic } => {
-                Substrate::Elastic(Box::new(ElasticSubstrate::new(geometry.mesh(), elastic.clone())?))
+                let mut e = ElasticSubstrate::new(geometry.mesh(), elastic.clone())?;
+                // The mesh is the stress-free bulk; its Gurtin-Murdoch surface
+                // stress would set an undisturbed slab ringing (pm at the
+                // top, 1e-7 N at the base), which the LJ gap stiffness turns
+                // into hundreds of MPa of spurious traction. Start at rest
+                // in the static equilibrium of the two instead.
+                if !elastic.surface.is_zero() {
+                    solve_static(&mut e, StaticOptions::default())?;
+                }
+                Substrate::Elastic(Box::new(e))
             }
             SubstrateConfig::RigidPlate { top_z_m } => Substrate::RigidPlate(RigidPlate::horizontal(*top_z_m)),
             SubstrateConfig::RigidSphere { radius_m, path } => Substrate::RigidSphere(RigidSphere::new(*radius_m, path.clone())?),
@@ -187,54 +233,74 @@ impl Substrate {
 
     /// Adhesion with a meshed partner (the liquid surface: node positions
     /// and quads), frozen over the coming step (unilateral approximation,
-    /// seed (3.30)-(3.32)).
+    /// seed (3.30)-(3.32)). The surface that feels the tractions is
+    /// integrated with the adaptive target-side rule
+    /// ([`PreparedPartner::target_quadrature`]), so that this side's force
+    /// and the partner's are action and reaction.
     ///
     /// * Elastic: the traction (2.15)-(2.16) from the partner at this
-    ///   substrate's own surface points, applied from the next step on; `law`
-    ///   has k = solid, l = liquid.
-    /// * Rigid: the closed forms at the partner's quadrature points (2x2
-    ///   Gauss per face); `law` has k = liquid, l = solid; the force is the
-    ///   reaction on the rigid body.
+    ///   substrate's own surface points, applied as the consistent nodal
+    ///   forces of the rule from the next step on; `law` has k = solid, l =
+    ///   liquid. With `wetting`, the reaction of the liquid's wetting energy
+    ///   on the surface is added ([`WettingReaction`]).
+    /// * Rigid: the closed forms at the partner's points; `law` has k =
+    ///   liquid, l = solid; the force is the reaction on the rigid body.
     /// * None: nothing.
-    pub fn adhesion_from_partner(&mut self, law: &LjParams, positions: &[Vec3], faces: &[Face]) -> Result<Adhesion, SolidError> {
+    pub fn adhesion_from_partner(
+        &mut self,
+        law: &LjParams,
+        positions: &[Vec3],
+        faces: &[Face],
+        wetting: Option<&WettingReaction>,
+    ) -> Result<Adhesion, SolidError> {
+        let rigid_points = |shape: Partner| -> Result<(SurfaceQuadrature, Vec<SurfacePoint>), SolidError> {
+            let rule = PreparedPartner::new(law, &shape)?.target_quadrature(positions, faces);
+            let points = rule.points(positions, faces);
+            Ok((rule, points))
+        };
         match self {
             Substrate::Elastic(e) => {
-                let points = e.surface_points();
-                let t = tractions(law, &Partner::Mesh { positions, faces }, &points)?;
-                e.set_point_tractions(&t)?;
-                let mut force = Vec3::zeros();
-                for (ti, p) in t.iter().zip(&points) {
-                    force += ti * p.da;
-                }
+                let partner = PreparedPartner::new(law, &Partner::Mesh { positions, faces })?;
+                let x = e.positions();
+                let quads = &e.interface().quads;
+                let rule = partner.target_quadrature(x, quads);
+                let points = rule.points(x, quads);
+                let t = partner.tractions(&points)?;
+                let mut f = vec![Vec3::zeros(); x.len()];
+                rule.add_forces(quads, &points, &t, &mut f);
+                let force = f.iter().sum();
+                let wetting_force = match wetting {
+                    Some(w) => {
+                        let own: Vec<Face> = quads.iter().map(|q| q.map(|n| n as u32)).collect();
+                        let surface = PartnerMesh::new(law, x, &own)?;
+                        w.add_forces(&surface, quads, positions, faces, &mut f)
+                    }
+                    None => Vec3::zeros(),
+                };
+                e.set_nodal_forces(&f)?;
+                e.set_point_tractions(&vec![Vec3::zeros(); e.interface().n_points()])?;
                 Ok(Adhesion {
-                    tractions: t,
-                    points,
-                    force,
+                    wetting_force,
+                    ..Adhesion::new(t, points, &rule, force)
                 })
             }
             Substrate::RigidPlate(p) => {
-                let points = fem::surface::gauss_points(positions, faces);
+                let (rule, points) = rigid_points(Partner::Plate {
+                    point: p.point,
+                    normal: p.normal,
+                })?;
                 let t = p.tractions_on_partner(law, &points)?;
-                Ok(Adhesion {
-                    tractions: t,
-                    points,
-                    force: p.reaction_force(),
-                })
+                Ok(Adhesion::new(t, points, &rule, p.reaction_force()))
             }
             Substrate::RigidSphere(s) => {
-                let points = fem::surface::gauss_points(positions, faces);
+                let (rule, points) = rigid_points(Partner::Sphere {
+                    centre: s.centre(),
+                    radius: s.radius_m,
+                })?;
                 let t = s.tractions_on_partner(law, &points)?;
-                Ok(Adhesion {
-                    tractions: t,
-                    points,
-                    force: s.reaction_force(),
-                })
+                Ok(Adhesion::new(t, points, &rule, s.reaction_force()))
             }
-            Substrate::None { .. } => Ok(Adhesion {
-                tractions: Vec::new(),
-                points: Vec::new(),
-                force: Vec3::zeros(),
-            }),
+            Substrate::None { .. } => Ok(Adhesion::none()),
         }
     }
 

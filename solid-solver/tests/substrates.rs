@@ -65,11 +65,11 @@ fn rigid_plate_gives_the_closed_form_at_arbitrary_points_and_the_reaction() {
     let t = plate.closed_form_tractions(&law, &pts).unwrap();
     let mut want_r = Vec3::zeros();
     for (ti, p) in t.iter().zip(&pts) {
-        // sigma = sigma_zz e_z e_z (2.18): t = sigma . n = sigma_zz (e_z . n) e_z,
-        // with sigma_zz = -(normal traction) of the plate law.
+        // sigma = sigma_zz e_z e_z (2.18), with sigma_zz = -(normal traction)
+        // of the plate law; the traction is -u n = tr(sigma) n = sigma_zz n.
         let a = p.x.z - 0.5 * NM;
         let szz = -plate_normal_traction_truncated(&law, a);
-        let want = Vec3::z() * (szz * p.n.z);
+        let want = p.n * szz;
         assert!((ti - want).norm() <= 1e-12 * want.norm().max(1.0), "{ti:?} vs {want:?}");
         want_r -= ti * p.da;
     }
@@ -77,7 +77,7 @@ fn rigid_plate_gives_the_closed_form_at_arbitrary_points_and_the_reaction() {
     // A flat liquid bottom at the equilibrium-ish gap: the reaction on the
     // plate is the pressure times the area, along -n.
     let (pos, faces) = flat_partner(5.0 * NM, 10, 0.5 * NM + 0.25 * NM);
-    let r = plate.adhesion_from_partner(&law, &pos, &faces).unwrap().force;
+    let r = plate.adhesion_from_partner(&law, &pos, &faces, None).unwrap().force;
     let p = plate_normal_traction_truncated(&law, 0.25 * NM);
     let want = -p * 100.0 * NM * NM;
     assert!(
@@ -121,12 +121,10 @@ fn rigid_sphere_follows_its_path_and_gives_the_closed_form() {
         .collect();
     let t = s.closed_form_tractions(&law, &pts).unwrap();
     for (ti, p) in t.iter().zip(&pts) {
-        let d = p.x - c;
-        let a = d.norm();
-        let e = d / a;
+        let a = (p.x - c).norm();
         let [xx, zz] = sphere_stress_truncated(&law, a, r);
-        // sigma = xx (I - e e) + zz e e; t = sigma . n.
-        let want = p.n * xx + e * ((zz - xx) * e.dot(&p.n));
+        // sigma = xx (I - e e) + zz e e; t = tr(sigma) n = (2 xx + zz) n.
+        let want = p.n * (2.0 * xx + zz);
         assert!((ti - want).norm() <= 1e-12 * want.norm().max(1e-30), "{ti:?} vs {want:?}");
     }
     // Pulled back and held after 0.05 ns.
@@ -149,17 +147,17 @@ fn elastic_substrate_feels_the_partner_mesh_like_a_plate() {
     let mut s = Substrate::build(&cfg.substrate).unwrap();
     let gap = 0.3 * NM;
     let (pos, faces) = flat_partner(25.0 * NM, 60, gap);
-    let a = s.adhesion_from_partner(&law, &pos, &faces).unwrap();
+    let a = s.adhesion_from_partner(&law, &pos, &faces, None).unwrap();
     let (t, force) = (a.tractions, a.force);
-    let want = plate_normal_traction_truncated(&law, gap);
-    let e = s.as_elastic().unwrap();
-    let pts = e.surface_points();
     let mut worst: f64 = 0.0;
-    for (ti, p) in t.iter().zip(&pts) {
+    for (ti, p) in t.iter().zip(&a.points) {
+        // The top has settled under its surface stress: the gap is measured
+        // from where the point is.
+        let want = plate_normal_traction_truncated(&law, gap - p.x.z);
         if p.x.xy().norm() < 15.0 * NM {
-            // Repulsive at 0.3 nm? The sign of the plate law decides; the
-            // traction on the solid's top (normal +z) is -p_n e_z.
-            worst = worst.max((ti.z + want).abs() / want.abs()).max(ti.xy().norm() / want.abs());
+            // The traction on the solid's top is -u n with u = p_n, the plate
+            // law's energy density: repulsive or attractive as its sign says.
+            worst = worst.max((ti + p.n * want).norm() / want.abs());
         }
     }
     println!("mesh vs plate traction on the substrate: worst relative deviation {worst:.2e}; total force {force:?}");
@@ -176,8 +174,10 @@ fn scenes() -> std::path::PathBuf {
 /// Each kind behind the participant interface, against the same flat liquid
 /// bottom 0.3 nm above the substrate's top: the geometry it describes, the
 /// adhesion force it reports against the plate law's (exact for the rigid
-/// plate; within 2 % for the elastic cylinder, whose own 2x2 Gauss rule
-/// meets the partner's rim), and a checkpoint that repeats a step bitwise.
+/// plate; within 0.6 % for the elastic cylinder, measured 0.44 %: its top has
+/// settled by picometres under its surface stress, which the gap stiffness
+/// feels, and the partner's rim lies inside it), and a checkpoint that
+/// repeats a step bitwise.
 #[test]
 fn every_kind_behind_one_interface() {
     let gap = 0.3 * NM;
@@ -193,7 +193,7 @@ fn every_kind_behind_one_interface() {
     let plate = spreading.replace("kind = \"elastic\"", "kind = \"rigid-plate\"");
     let tip = std::fs::read_to_string(scenes().join("capillary-tip.toml")).unwrap();
     for (text, geometry, tolerance) in [
-        (&spreading, Geometry::Mesh, 2e-2),
+        (&spreading, Geometry::Mesh, 6e-3),
         (&plate, Geometry::Plate, 1e-12),
         (&tip, Geometry::Sphere, f64::NAN),
     ] {
@@ -203,9 +203,12 @@ fn every_kind_behind_one_interface() {
         assert_eq!(d.geometry, geometry);
         assert_eq!(p.state().geometry, geometry);
         if geometry == Geometry::Mesh {
-            // The copper top: 19 x 19 inner nodes plus 4 x 18 x 9 O-grid nodes, at z = 0.
+            // The copper top: 19 x 19 inner nodes plus 4 x 18 x 9 O-grid nodes,
+            // at z = 0 up to the static settling under its surface stress.
             assert_eq!(d.node_count, 361 + 648);
-            assert!(p.state().positions.iter().all(|x| x.z == 0.0));
+            let settle = p.state().positions.iter().map(|x| x.z.abs()).fold(0.0, f64::max);
+            println!("top surface settled by at most {settle:.3e} m");
+            assert!(settle > 0.0 && settle < 3e-11, "{settle:e}");
         }
         p.save_checkpoint();
         let before = p.state().clone();
@@ -214,12 +217,20 @@ fn every_kind_behind_one_interface() {
         let after = p.state().clone();
         let f = after.force;
         if let Some(e) = p.substrate().as_elastic() {
-            // What the participant reports is what it applied to the substrate.
+            // What the participant reports is what it applied to the substrate:
+            // the adhesion force and the reaction of the liquid's wetting energy.
+            let o = p.observables();
+            let w = Vec3::new(o["wetting_force_x_n"], o["wetting_force_y_n"], o["wetting_force_z_n"]);
             let applied = e.total_external_force();
-            assert!((applied - f).norm() <= 1e-12 * f.norm(), "applied {applied:?}, reported {f:?}");
+            assert!(w.z != 0.0, "the spreading scene wets: {w:?}");
+            assert!(
+                (applied - f - w).norm() <= 1e-12 * f.norm(),
+                "applied {applied:?}, reported {f:?} + {w:?}"
+            );
         }
         if tolerance.is_finite() {
             // The substrate is pulled up by what pulls the liquid down.
+            println!("{geometry:?}: relative force error {:.2e}", (f.z + pull).abs() / pull.abs());
             assert!(
                 (f.z + pull).abs() <= tolerance * pull.abs(),
                 "{geometry:?}: force {f:?} vs {:e}",

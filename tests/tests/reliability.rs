@@ -61,9 +61,24 @@ fn every_flag_goes_through_its_keys_check() {
             &["--peer-timeout", "coupling.peer_timeout_s", "0.05"],
         );
     }
-    refuses(&["run", &s, "--record-every", "0", "--out", o], 2, quick, &["--record-every", "output.record_every"]);
-    refuses(&["run", &s, "--end-time=-1", "--out", o], 2, quick, &["--end-time", "time.end_time_s"]);
-    refuses(&["run", &s, "--scheme", "fast", "--out", o], 2, quick, &["--scheme", "serial-implicit"]);
+    refuses(
+        &["run", &s, "--record-every", "0", "--out", o],
+        2,
+        quick,
+        &["--record-every", "output.record_every"],
+    );
+    refuses(
+        &["run", &s, "--end-time=-1", "--out", o],
+        2,
+        quick,
+        &["--end-time", "time.end_time_s"],
+    );
+    refuses(
+        &["run", &s, "--scheme", "fast", "--out", o],
+        2,
+        quick,
+        &["--scheme", "serial-implicit"],
+    );
     let text = std::fs::read_to_string(&s).unwrap().replace("every_s = 1.0e-12", "every_s = 0.0");
     let zero = write_scene(&d, "zero-every.toml", &text);
     refuses(&["scene", "check", &zero], 2, quick, &["output.every_s"]);
@@ -77,8 +92,17 @@ fn bad_scenes_and_files_are_refused_quickly_and_by_name() {
     let quick = Duration::from_secs(10);
     let spreading = std::fs::read_to_string(scene("droplet-spreading.toml")).unwrap();
     // A name that would write outside out/.
-    let escape = write_scene(&d, "escape.toml", &spreading.replace("name = \"droplet-spreading\"", "name = \"../../escape\""));
-    refuses(&["run", &escape, "--max-steps", "1", "--in-process"], 2, quick, &["name", "../../escape"]);
+    let escape = write_scene(
+        &d,
+        "escape.toml",
+        &spreading.replace("name = \"droplet-spreading\"", "name = \"../../escape\""),
+    );
+    refuses(
+        &["run", &escape, "--max-steps", "1", "--in-process"],
+        2,
+        quick,
+        &["name", "../../escape"],
+    );
     assert!(!repo().join("../escape").exists());
     // Allowed divisions whose mesh would not fit in memory: refused before building it.
     let huge = write_scene(&d, "huge.toml", &spreading.replace("mesh = \"mesh1\"", "divisions = [200, 200]"));
@@ -140,11 +164,21 @@ fn broken_gmsh_meshes_are_refused_by_scene_check() {
     let mut tangled = cube;
     tangled.swap(6, 7);
     std::fs::write(d.join("cube.msh"), msh(tangled)).unwrap();
-    refuses(&["scene", "check", &s], 2, Duration::from_secs(10), &["liquid.mesh_file", "element 0"]);
+    refuses(
+        &["scene", "check", &s],
+        2,
+        Duration::from_secs(10),
+        &["liquid.mesh_file", "element 0"],
+    );
     let mut far = cube;
     far[6][2] = 1e300;
     std::fs::write(d.join("cube.msh"), msh(far)).unwrap();
-    refuses(&["scene", "check", &s], 2, Duration::from_secs(10), &["liquid.mesh_file", "node", "1e300"]);
+    refuses(
+        &["scene", "check", &s],
+        2,
+        Duration::from_secs(10),
+        &["liquid.mesh_file", "node", "1e300"],
+    );
 }
 
 /// A long fake run over iceoryx2 into `out`, stepping when this returns.
@@ -203,7 +237,17 @@ fn an_output_directory_belongs_to_one_run() {
         v
     };
     assert!(frames(&out).len() > 2, "the stopped run left frames");
-    let o2 = coupler(&["run", s.to_str().unwrap(), "--fake", "--quiet", "--in-process", "--max-steps", "3", "--out", o]);
+    let o2 = coupler(&[
+        "run",
+        s.to_str().unwrap(),
+        "--fake",
+        "--quiet",
+        "--in-process",
+        "--max-steps",
+        "3",
+        "--out",
+        o,
+    ]);
     assert!(o2.status.success(), "{}", stderr(&o2));
     let left = frames(&out);
     assert_eq!(
@@ -229,7 +273,16 @@ fn a_run_id_belongs_to_one_run() {
     let s = repo().join("scenes/coupling-fake.toml");
     let b = d.join("b");
     refuses(
-        &["run", s.to_str().unwrap(), "--fake", "--quiet", "--out", b.to_str().unwrap(), "--run-id", &id],
+        &[
+            "run",
+            s.to_str().unwrap(),
+            "--fake",
+            "--quiet",
+            "--out",
+            b.to_str().unwrap(),
+            "--run-id",
+            &id,
+        ],
         2,
         Duration::from_secs(10),
         &["run id", &id, "in use"],
@@ -269,9 +322,11 @@ fn a_killed_coupler_leaves_complete_rows_and_a_readable_recording() {
     assert!(stderr(&o).contains("recovered"), "{}", stderr(&o));
 }
 
-/// A drop thrown at a rigid plate at 1000 m/s with a coarse coupling step:
-/// the liquid's runaway-energy guard stops the run, exit code 3, in one
-/// process and over iceoryx2 alike.
+/// A drop thrown at a rigid plate at 1000 m/s with a 10 ps coupling step:
+/// the liquid fixes its substeps at the start of each coupling step, the
+/// impact shrinks its stable step within it, an element turns inside out and
+/// the guard stops the run, exit code 3, in one process and over iceoryx2
+/// alike.
 #[test]
 fn a_step_guard_stop_exits_3() {
     let d = scratch("guard");
@@ -281,7 +336,7 @@ fn a_step_guard_stop_exits_3() {
             "bulk_modulus_pa = 2.2e9",
             "bulk_modulus_pa = 2.2e9\ninitial_velocity_m_per_s = [0.0, 0.0, -1000.0]",
         )
-        .replace("dt_s = 5.0e-15", "dt_s = 1.0e-13");
+        .replace("dt_s = 5.0e-15", "dt_s = 1.0e-11");
     let s = write_scene(&d, "thrown.toml", &text);
     let id = run_id("guard");
     for (mode, out) in [(vec!["--in-process"], "mem"), (vec!["--run-id", id.as_str()], "ipc")] {
@@ -300,7 +355,16 @@ fn attach_without_a_run_id_says_how_to_join_and_times_out() {
     let d = scratch("attach");
     let s = scene("droplet-spreading.toml");
     let err = refuses(
-        &["run", &s, "--attach", "--peer-timeout", "1", "--quiet", "--out", d.join("out").to_str().unwrap()],
+        &[
+            "run",
+            &s,
+            "--attach",
+            "--peer-timeout",
+            "1",
+            "--quiet",
+            "--out",
+            d.join("out").to_str().unwrap(),
+        ],
         1,
         Duration::from_secs(20),
         &["run id", "liquid-solver serve --run-id", "did not answer"],

@@ -8,7 +8,12 @@
 //!   each also truncated at the cutoff.
 //! * Reference quadrature of the definitions (2.11) and (2.15) ([`direct`]).
 //! * The general traction (2.15)–(2.16) at target points from a partner
-//!   surface mesh or a rigid body: [`tractions`], [`stresses`], [`PartnerMesh`].
+//!   surface mesh or a rigid body: [`tractions`], [`stresses`], [`PartnerMesh`];
+//!   [`PreparedPartner`] keeps a partner prepared for a step's many queries
+//!   (tractions, the gap of a point to the partner surface).
+//!
+//! * The wetted fraction of a liquid face from its gap to the partner
+//!   ([`WettingSwitch`]) and the calibration of the wetting tension.
 //!
 //! Conventions: SI units throughout (m, J, Pa, m^-3). Phase k feels the
 //! traction, phase l is the partner; s = x_l - x_k; the stress is
@@ -19,18 +24,23 @@ mod cell_list;
 pub mod direct;
 mod lj;
 mod plate;
+mod prepared;
 pub mod quadrature;
 mod sphere;
 mod surface;
+mod wetting;
 
 pub use direct::Tensor;
 pub use lj::LjParams;
 pub use plate::{
-    equilibrium_gap, equilibrium_gap_truncated, max_attraction_gap, max_attractive_traction, plate_normal_traction,
-    plate_normal_traction_truncated, plate_stress_zz, plate_stress_zz_truncated, work_of_adhesion, work_of_adhesion_truncated,
+    equilibrium_gap, equilibrium_gap_truncated, max_attraction_gap, max_attractive_traction, plate_energy_truncated,
+    plate_gap_stiffness_truncated, plate_normal_traction, plate_normal_traction_truncated, plate_stress_zz, plate_stress_zz_truncated,
+    work_of_adhesion, work_of_adhesion_truncated,
 };
+pub use prepared::{PreparedPartner, TARGET_MAX_DEPTH, TARGET_TOLERANCE};
 pub use sphere::{sphere_stress, sphere_stress_as_printed, sphere_stress_truncated, SphereStress};
-pub use surface::{stresses, stresses_with, tractions, tractions_with, Options, Partner, PartnerMesh, Search, Target};
+pub use surface::{stresses, stresses_with, tractions, tractions_with, ClosestPoint, Options, Partner, PartnerMesh, Search, Target};
+pub use wetting::{WettingReaction, WettingSwitch};
 
 /// Errors of the adhesion law and its quadrature; messages name the
 /// offending parameter, its value and the valid range.

@@ -42,6 +42,18 @@ pub fn plate_normal_traction_truncated(law: &LjParams, a_m: f64) -> f64 {
     -plate_stress_zz_truncated(law, a_m)
 }
 
+/// Gap stiffness of the truncated plate law, dp_c/da, Pa/m:
+/// p_c = 2 pi a beta_k beta_l [G(a) - G(r_c)] and dG/da = -a psi(a) give
+/// dp_c/da = 2 pi beta_k beta_l [G(a) - G(r_c) - a^2 psi(a)] below the
+/// cutoff, 0 beyond (negative: the traction falls as the gap grows near
+/// the wall; about -8.5e19 Pa/m at the equilibrium gap for water–copper).
+pub fn plate_gap_stiffness_truncated(law: &LjParams, a_m: f64) -> f64 {
+    if a_m >= law.cutoff_m {
+        return 0.0;
+    }
+    2.0 * PI * law.beta_product() * (law.g_truncated(a_m) - a_m * a_m * law.psi(a_m))
+}
+
 /// Equilibrium gap of the plate law, where p(a) = 0: a0 = sigma_0 15^(-1/6), m
 /// (0.1943 nm for sigma_0 = 0.305 nm).
 pub fn equilibrium_gap(law: &LjParams) -> f64 {
@@ -87,12 +99,27 @@ pub fn work_of_adhesion_truncated(law: &LjParams) -> f64 {
     if !law.cutoff_m.is_finite() {
         return work_of_adhesion(law);
     }
-    let s = law.sigma_m;
+    -plate_energy_truncated(law, equilibrium_gap_truncated(law))
+}
+
+/// Interaction energy per unit area of a flat target at gap `a_m` above the
+/// plate under the truncated law, J/m^2: Phi(a) = \int_a^{r_c} p_c(s) ds
+/// (zero at and beyond the cutoff; Phi(a0c) = -W_c at the equilibrium gap),
+/// in closed form from \int a G(a) da = eps [s0^6 a^-2 / 12 - s0^12 a^-8 / 720].
+/// The force per area on the target, away from the plate, is -dPhi/da = p_c(a).
+pub fn plate_energy_truncated(law: &LjParams, a_m: f64) -> f64 {
     let rc = law.cutoff_m;
-    let a0 = equilibrium_gap_truncated(law);
+    if a_m >= rc {
+        return 0.0;
+    }
+    let s = law.sigma_m;
+    let prim = |a: f64| law.epsilon_j * (s.powi(6) / (12.0 * a * a) - s.powi(12) / (720.0 * a.powi(8)));
+    if !rc.is_finite() {
+        return -2.0 * PI * law.beta_product() * prim(a_m);
+    }
     let gc = law.g(rc);
-    let prim = |a: f64| law.epsilon_j * (s.powi(6) / (12.0 * a * a) - s.powi(12) / (720.0 * a.powi(8))) - gc * a * a / 2.0;
-    -2.0 * PI * law.beta_product() * (prim(rc) - prim(a0))
+    let prim_c = |a: f64| prim(a) - gc * a * a / 2.0;
+    2.0 * PI * law.beta_product() * (prim_c(rc) - prim_c(a_m))
 }
 
 /// The law's largest attractive plate traction, Pa (a positive number): the

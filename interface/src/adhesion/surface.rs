@@ -179,7 +179,7 @@ fn contract(s: &Tensor, n: Vec3) -> Vec3 {
     s * n
 }
 
-fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item = Vec3>) -> Result<Vec<Tensor>, AdhesionError> {
+pub(crate) fn rigid_stresses(law: &LjParams, partner: &Partner, points: impl Iterator<Item = Vec3>) -> Result<Vec<Tensor>, AdhesionError> {
     let mut out = Vec::new();
     match *partner {
         Partner::Plate { point, normal } => {
@@ -254,6 +254,8 @@ struct Tri {
     /// Unit outward normal.
     n: Vec3,
     edges: [Edge; 3],
+    /// The face corner its second vertex is (the third is corner k + 1).
+    k: u8,
 }
 
 /// A planar convex quad face as one polygon (its four boundary edges), reduced
@@ -278,6 +280,52 @@ struct Face {
     n_tris: usize,
     /// The face as one polygon when it is planar and convex (then used instead of `tris`).
     quad: Option<Quad>,
+}
+
+impl Face {
+    /// Weights on the four corners of the point `y` (reduced) of the face:
+    /// barycentric on the fan triangle that holds it best (the one whose
+    /// smallest barycentric coordinate is largest), the centre's share split
+    /// evenly.
+    fn corner_weights(&self, y: Vec3) -> [f64; 4] {
+        let mut best = (f64::NEG_INFINITY, [0.25; 4]);
+        for tri in &self.tris[..self.n_tris] {
+            let (k, j) = (tri.k as usize, (tri.k as usize + 1) % 4);
+            let (e1, e2) = (tri.edges[0].u * tri.edges[0].len, -tri.edges[2].u * tri.edges[2].len);
+            // Solve y - c = l1 e1 + l2 e2 in the triangle's plane (Gram system).
+            let r = y - tri.p;
+            let (a, b, c) = (e1.dot(&e1), e1.dot(&e2), e2.dot(&e2));
+            let (u, v) = (r.dot(&e1), r.dot(&e2));
+            let det = a * c - b * b;
+            if det <= 0.0 {
+                continue;
+            }
+            let l1 = (c * u - b * v) / det;
+            let l2 = (a * v - b * u) / det;
+            let lc = 1.0 - l1 - l2;
+            let worst = lc.min(l1).min(l2);
+            if worst > best.0 {
+                let mut w = [0.25 * lc; 4];
+                w[k] += l1;
+                w[j] += l2;
+                best = (worst, w);
+            }
+        }
+        best.1
+    }
+}
+
+/// The closest point of a partner surface to a point ([`PartnerMesh::closest`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestPoint {
+    /// Signed gap, m (positive on the side the outward normals face).
+    pub gap_m: f64,
+    /// Unit gradient of the gap with respect to the point (away from the partner).
+    pub direction: Vec3,
+    /// The partner face the closest point lies on.
+    pub face: usize,
+    /// The closest point's weights on that face's four corners (sum 1).
+    pub weights: [f64; 4],
 }
 
 /// A partner surface mesh prepared for repeated traction queries (reduced
@@ -349,6 +397,7 @@ impl PartnerMesh {
                 p: centre,
                 n: Vec3::zeros(),
                 edges: [blank_edge; 3],
+                k: 0,
             }; 4];
             let mut n_tris = 0;
             for k in 0..4 {
@@ -373,7 +422,12 @@ impl PartnerMesh {
                         len,
                     };
                 }
-                tris[n_tris] = Tri { p: centre, n, edges };
+                tris[n_tris] = Tri {
+                    p: centre,
+                    n,
+                    edges,
+                    k: k as u8,
+                };
                 n_tris += 1;
             }
             let quad = planar_convex_quad(&p, centre, &tris[..n_tris]);
@@ -411,6 +465,11 @@ impl PartnerMesh {
         })
     }
 
+    /// The law.
+    pub fn law(&self) -> &LjParams {
+        &self.law
+    }
+
     /// Number of partner faces.
     pub fn face_count(&self) -> usize {
         self.faces.len()
@@ -422,9 +481,112 @@ impl PartnerMesh {
         contract(&s, target.n) * self.law.traction_scale()
     }
 
+    /// The interaction energy density u = -tr(sigma) at a point, J/m^3
+    /// (see [`super::PreparedPartner::tractions`]).
+    pub fn energy_density(&self, x: Vec3) -> f64 {
+        -self.stress_reduced(x * self.inv_sigma).trace() * self.law.traction_scale()
+    }
+
     /// The adhesive stress tensor (2.15) at a point, Pa.
     pub fn stress(&self, x: Vec3) -> Tensor {
         self.stress_reduced(x * self.inv_sigma) * self.law.traction_scale()
+    }
+
+    /// The signed distance from `x` (m) to the partner surface, m, and its
+    /// gradient with respect to `x` (a unit vector pointing away from the
+    /// partner), for points within the cutoff of the surface; `None` beyond
+    /// it (and for a point on the surface). Positive on the side the
+    /// partner's outward normals face. The surface is the same flat polygons
+    /// the traction integrates over, so the distance is continuous.
+    pub fn gap(&self, x: Vec3) -> Option<(f64, Vec3)> {
+        self.closest(x).map(|c| (c.gap_m, c.direction))
+    }
+
+    /// The closest point of the partner surface to `x` (m) within the
+    /// cutoff: the gap and its gradient as [`Self::gap`], the face it lies
+    /// on and that point's weights on the face's four corners (barycentric
+    /// on the fan triangle it lies in, the centre counting a quarter to each
+    /// corner; they sum to 1). Moving the corners by u_a moves the closest
+    /// point by Σ_a weights_a u_a, so the gap changes by -direction · that.
+    pub fn closest(&self, x: Vec3) -> Option<ClosestPoint> {
+        let xr = x * self.inv_sigma;
+        let mut buf = Vec::new();
+        self.near_faces(xr, &mut buf);
+        // (distance, closest point, normal of the polygon it lies on, face), reduced.
+        let mut best: Option<(f64, Vec3, Vec3, u32)> = None;
+        for &fi in &buf {
+            let face = &self.faces[fi as usize];
+            let mut offer = |p: Vec3, n: Vec3, edges: &[Edge]| {
+                let (d, y) = closest_on_polygon(p, n, edges, xr);
+                if best.is_none_or(|b| d < b.0) {
+                    best = Some((d, y, n, fi));
+                }
+            };
+            match &face.quad {
+                Some(q) => offer(q.p, q.n, &q.edges),
+                None => {
+                    for tri in &face.tris[..face.n_tris] {
+                        offer(tri.p, tri.n, &tri.edges);
+                    }
+                }
+            }
+        }
+        let (d, y, n, fi) = best?;
+        if !(d > 0.0 && d < self.rc) {
+            return None;
+        }
+        let dir = (xr - y) / d;
+        let sign = if dir.dot(&n) >= 0.0 { 1.0 } else { -1.0 };
+        Some(ClosestPoint {
+            gap_m: sign * d * self.law.sigma_m,
+            direction: dir * sign,
+            face: fi as usize,
+            weights: self.faces[fi as usize].corner_weights(y),
+        })
+    }
+
+    /// The mean plane of the partner faces within the cutoff of any of
+    /// `points` (m): the mean of their centres, m, and their mean unit normal.
+    pub fn plane_near(&self, points: &[Vec3]) -> Option<(Vec3, Vec3)> {
+        let mut ids = std::collections::BTreeSet::new();
+        let mut buf = Vec::new();
+        for x in points {
+            self.near_faces(x * self.inv_sigma, &mut buf);
+            ids.extend(buf.iter().copied());
+        }
+        if ids.is_empty() {
+            return None;
+        }
+        let (mut c, mut n) = (Vec3::zeros(), Vec3::zeros());
+        for &i in &ids {
+            let f = &self.faces[i as usize];
+            c += f.centre;
+            n += match &f.quad {
+                Some(q) => q.n,
+                None => f.tris[..f.n_tris].iter().map(|t| t.n).sum(),
+            };
+        }
+        let n = n.try_normalize(0.0)?;
+        Some((c * (self.law.sigma_m / ids.len() as f64), n))
+    }
+
+    /// Whether any point within `radius` of `centre` (m) may lie within the
+    /// cutoff of a partner face (bounding spheres).
+    pub fn reaches(&self, centre: Vec3, radius: f64) -> bool {
+        let x = centre * self.inv_sigma;
+        let reach = self.rc + radius * self.inv_sigma;
+        let within = |f: &Face| {
+            let r = reach + f.radius;
+            (x - f.centre).norm_squared() < r * r
+        };
+        match &self.grid {
+            Some(grid) => {
+                let mut buf = Vec::new();
+                grid.candidates(x, reach + self.max_radius, &mut buf);
+                buf.iter().any(|&i| within(&self.faces[i as usize]))
+            }
+            None => self.faces.iter().any(within),
+        }
     }
 
     /// Indices of the faces that can reach `x` (reduced): bounding sphere
@@ -609,6 +771,27 @@ impl PartnerMesh {
         }
         (ig, iq)
     }
+}
+
+/// The distance from `x` to the flat convex polygon through `p` with unit
+/// normal `n` and `edges`, and the closest point of the polygon.
+fn closest_on_polygon(p: Vec3, n: Vec3, edges: &[Edge], x: Vec3) -> (f64, Vec3) {
+    let h = (x - p).dot(&n);
+    let foot = x - n * h;
+    // Inside when the foot lies on the inner side of every edge (as in add_polygon).
+    if edges.iter().all(|e| (e.a - foot).dot(&e.nu) >= 0.0) {
+        return (h.abs(), foot);
+    }
+    let mut best = (f64::INFINITY, foot);
+    for e in edges {
+        let t = (x - e.a).dot(&e.u).clamp(0.0, e.len);
+        let y = e.a + e.u * t;
+        let d = (x - y).norm();
+        if d < best.0 {
+            best = (d, y);
+        }
+    }
+    best
 }
 
 /// The face `p` (reduced corner points, `centre` their mean) as one polygon

@@ -272,6 +272,12 @@ pub struct AdhesionPlan {
 }
 
 impl AdhesionPlan {
+    /// The wetting switch of the law the liquid feels (its work of adhesion
+    /// and equilibrium gap).
+    pub fn switch(&self) -> crate::adhesion::WettingSwitch {
+        crate::adhesion::WettingSwitch::new(&self.law(Role::Liquid))
+    }
+
     /// The law as felt by `role` (k = that side, l = its partner), with the
     /// cutoff and the coarse-graining applied. The plan's values are
     /// validated, so the law is too.
@@ -308,11 +314,12 @@ pub enum Wetting {
 }
 
 impl Wetting {
-    /// gamma_w, N/m. A target angle gives it by Young's law,
-    /// gamma_GS − gamma_LS = gamma_GL cos(theta), so gamma_w = −gamma_GL cos(theta).
-    pub fn gamma_w_n_per_m(&self, gamma_gl_n_per_m: f64) -> f64 {
+    /// gamma_w, N/m: given, or calibrated from a target angle against the
+    /// work of adhesion of the LJ law itself (`gamma_w = W - gamma_GL cos(theta)`,
+    /// see [`crate::adhesion::WettingSwitch`]).
+    pub fn gamma_w_n_per_m(&self, gamma_gl_n_per_m: f64, adhesion: &AdhesionPlan) -> f64 {
         match *self {
-            Wetting::TargetAngle { degrees } => -gamma_gl_n_per_m * degrees.to_radians().cos(),
+            Wetting::TargetAngle { degrees } => adhesion.switch().calibrated_tension(gamma_gl_n_per_m, degrees),
             Wetting::Tension { gamma_w_n_per_m } => gamma_w_n_per_m,
         }
     }

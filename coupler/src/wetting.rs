@@ -1,0 +1,183 @@
+//! The wetting figures of a run, for `summary.json` and the console: how
+//! well the two bodies' adhesion forces cancel over the recorded steps, and
+//! the drop's contact measures at the end against the spherical cap of the
+//! same volume at the scene's target angle.
+//!
+//! * `max_force_imbalance_rel`: the largest over recorded steps of
+//!   |F_liquid + F_solid| / max(adhesion_force_abs_n of either side), the
+//!   forces being each side's integral of the other's traction over its own
+//!   faces (`adhesion_force_{x,y,z}_n`). A rigid substrate's reaction is
+//!   minus the liquid's force by construction, so only an elastic one tests
+//!   anything.
+//! * `max_wetting_imbalance_rel`: the same for the wetting energy's forces
+//!   (`wetting_force_{x,y,z}_n`), relative to the larger of the two.
+//! * The cap of volume V and contact angle theta has base radius
+//!   r = (3 V / (pi f(theta)))^(1/3), f = (2 - 3 cos theta + cos^3 theta) / sin^3 theta,
+//!   and apex height h = r (1 - cos theta) / sin theta.
+
+use interface::exchange::Observables;
+use serde::Serialize;
+
+/// What a wetting run reports (see the module documentation).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct WettingSummary {
+    /// Largest relative imbalance of the adhesion forces over recorded steps.
+    pub max_force_imbalance_rel: f64,
+    /// Largest relative imbalance of the wetting forces (elastic substrates), or null.
+    pub max_wetting_imbalance_rel: Option<f64>,
+    /// Recorded steps that entered the imbalances (both sides reporting a force).
+    pub balance_samples: u64,
+    /// Final apparent contact angle (cap fit), degrees.
+    pub contact_angle_deg: f64,
+    /// Final mean tilt of the contact-line faces (the seed's angle), degrees.
+    pub tilt_angle_deg: f64,
+    /// The scene's target angle, degrees (null when gamma_w is given).
+    pub target_angle_deg: Option<f64>,
+    /// Final drop volume, m^3.
+    pub volume_m3: f64,
+    /// Final base radius of the fitted cap, m.
+    pub base_radius_m: f64,
+    /// Final mean contact-line radius, m.
+    pub contact_radius_m: f64,
+    /// Final apex height above the solid, m.
+    pub apex_height_m: f64,
+    /// Final wetted area, m^2.
+    pub wetted_area_m2: f64,
+    /// Base radius of the cap of the final volume at the target angle, m.
+    pub cap_base_radius_m: Option<f64>,
+    /// Apex height of that cap, m.
+    pub cap_apex_height_m: Option<f64>,
+    /// contact_angle_deg - target_angle_deg.
+    pub angle_error_deg: Option<f64>,
+    /// base_radius_m / cap_base_radius_m - 1.
+    pub base_radius_error_rel: Option<f64>,
+    /// apex_height_m / cap_apex_height_m - 1.
+    pub apex_height_error_rel: Option<f64>,
+}
+
+/// The cap of volume `volume_m3` with contact angle `theta_deg` (0 < theta < 180):
+/// its base radius and apex height, m.
+pub fn cap_of_volume(volume_m3: f64, theta_deg: f64) -> (f64, f64) {
+    let t = theta_deg.to_radians();
+    let (c, s) = (t.cos(), t.sin());
+    let f = (2.0 - 3.0 * c + c * c * c) / (s * s * s);
+    let r = (3.0 * volume_m3 / (std::f64::consts::PI * f)).cbrt();
+    (r, r * (1.0 - c) / s)
+}
+
+/// Accumulates a run's [`WettingSummary`].
+#[derive(Clone, Debug, Default)]
+pub struct WettingTracker {
+    summary: WettingSummary,
+}
+
+fn vector(o: &Observables, name: &str) -> Option<[f64; 3]> {
+    let get = |axis: &str| o.get(&format!("{name}_{axis}_n")).copied();
+    Some([get("x")?, get("y")?, get("z")?])
+}
+
+fn relative_sum(a: [f64; 3], b: [f64; 3], scale: f64) -> Option<f64> {
+    let d = ((a[0] + b[0]).powi(2) + (a[1] + b[1]).powi(2) + (a[2] + b[2]).powi(2)).sqrt();
+    (scale > 0.0).then_some(d / scale)
+}
+
+impl WettingTracker {
+    /// A tracker for a scene with this target angle (None: gamma_w given).
+    pub fn new(target_angle_deg: Option<f64>) -> Self {
+        Self {
+            summary: WettingSummary {
+                target_angle_deg,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Takes one recorded step's observables of both sides.
+    pub fn observe(&mut self, liquid: &Observables, solid: &Observables) {
+        let s = &mut self.summary;
+        if let (Some(fl), Some(fs)) = (vector(liquid, "adhesion_force"), vector(solid, "adhesion_force")) {
+            let scale = liquid
+                .get("adhesion_force_abs_n")
+                .copied()
+                .unwrap_or(0.0)
+                .max(solid.get("adhesion_force_abs_n").copied().unwrap_or(0.0));
+            if let Some(r) = relative_sum(fl, fs, scale) {
+                s.max_force_imbalance_rel = s.max_force_imbalance_rel.max(r);
+                s.balance_samples += 1;
+            }
+        }
+        if let (Some(wl), Some(ws)) = (vector(liquid, "wetting_force"), vector(solid, "wetting_force")) {
+            let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if let Some(r) = relative_sum(wl, ws, norm(wl).max(norm(ws))) {
+                s.max_wetting_imbalance_rel = Some(s.max_wetting_imbalance_rel.unwrap_or(0.0).max(r));
+            }
+        }
+        let get = |k: &str| liquid.get(k).copied().unwrap_or(f64::NAN);
+        s.contact_angle_deg = get("contact_angle_deg");
+        s.tilt_angle_deg = get("tilt_angle_deg");
+        s.volume_m3 = get("volume_m3");
+        s.base_radius_m = get("base_radius_m");
+        s.contact_radius_m = get("contact_radius_m");
+        s.apex_height_m = get("apex_height_m");
+        s.wetted_area_m2 = get("wetted_area_m2");
+    }
+
+    /// The summary after the last recorded step.
+    pub fn finish(mut self) -> WettingSummary {
+        let s = &mut self.summary;
+        if let Some(theta) = s.target_angle_deg.filter(|t| *t > 0.0 && *t < 180.0) {
+            let (r, h) = cap_of_volume(s.volume_m3, theta);
+            s.cap_base_radius_m = Some(r);
+            s.cap_apex_height_m = Some(h);
+            s.angle_error_deg = Some(s.contact_angle_deg - theta);
+            s.base_radius_error_rel = Some(s.base_radius_m / r - 1.0);
+            s.apex_height_error_rel = Some(s.apex_height_m / h - 1.0);
+        }
+        self.summary
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn caps_of_known_shapes() {
+        // A hemisphere of radius a: V = 2/3 pi a^3.
+        let a: f64 = 6.3e-9;
+        let (r, h) = cap_of_volume(2.0 / 3.0 * std::f64::consts::PI * a.powi(3), 90.0);
+        assert!((r / a - 1.0).abs() < 1e-12 && (h / a - 1.0).abs() < 1e-12);
+        // The 5 nm drop at 50 degrees: base 8.73 nm, apex 4.07 nm.
+        let v = 4.0 / 3.0 * std::f64::consts::PI * 5e-9f64.powi(3);
+        let (r, h) = cap_of_volume(v, 50.0);
+        assert!((r - 8.73e-9).abs() < 0.01e-9 && (h - 4.07e-9).abs() < 0.01e-9, "{r:e} {h:e}");
+        // Back to the volume: pi h (3 r^2 + h^2) / 6.
+        let back = std::f64::consts::PI * h * (3.0 * r * r + h * h) / 6.0;
+        assert!((back / v - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn imbalance_is_the_largest_relative_sum() {
+        let mut t = WettingTracker::new(Some(90.0));
+        let side = |f: [f64; 3], abs: f64| -> Observables {
+            let mut o = Observables::new();
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                o.insert(format!("adhesion_force_{axis}_n"), f[k]);
+            }
+            o.insert("adhesion_force_abs_n".into(), abs);
+            o.insert("volume_m3".into(), 2.0 / 3.0 * std::f64::consts::PI);
+            o.insert("base_radius_m".into(), 1.01);
+            o.insert("apex_height_m".into(), 0.98);
+            o.insert("contact_angle_deg".into(), 91.0);
+            o
+        };
+        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.0, 1.01], 2.0));
+        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.04, 1.0], 2.0));
+        let s = t.finish();
+        assert_eq!(s.balance_samples, 2);
+        assert!((s.max_force_imbalance_rel - 0.02).abs() < 1e-12);
+        assert!((s.angle_error_deg.unwrap() - 1.0).abs() < 1e-12);
+        assert!((s.base_radius_error_rel.unwrap() - 0.01).abs() < 1e-12);
+        assert!((s.apex_height_error_rel.unwrap() + 0.02).abs() < 1e-12);
+    }
+}
