@@ -82,7 +82,7 @@ pub struct ContactMeasures {
     /// Apparent contact angle of the fitted cap, degrees (NaN when fewer than
     /// 4 nodes lie above the fit height).
     pub contact_angle_deg: f64,
-    /// Mean tilt of the free faces on the contact line, degrees (NaN without a contact line).
+    /// Mean tilt of the free faces on the contact line, degrees (180 without a contact line).
     pub tilt_angle_deg: f64,
     /// Mean in-plane distance of the contact-line nodes from the wetted centroid, m.
     pub contact_radius_m: f64,
@@ -123,8 +123,10 @@ pub fn measure(x: &[Vec3], faces: &[Quad], edges: &SurfaceEdges, wetting: &[Face
     } else {
         0.0
     };
+    // Without a contact line the drop touches nowhere: 180 degrees, the
+    // limit of a free face turned straight down, as the contact angle.
     let tilt = if line.is_empty() {
-        f64::NAN
+        180.0
     } else {
         line.iter()
             .map(|&(_, f)| {

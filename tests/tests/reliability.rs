@@ -107,6 +107,17 @@ fn bad_scenes_and_files_are_refused_quickly_and_by_name() {
     // Allowed divisions whose mesh would not fit in memory: refused before building it.
     let huge = write_scene(&d, "huge.toml", &spreading.replace("mesh = \"mesh1\"", "divisions = [200, 200]"));
     refuses(&["scene", "check", &huge], 2, quick, &["liquid.divisions", "GiB"]);
+    // A micrometre drop whose volume scaling pushes it into the rigid plate.
+    let large = std::fs::read_to_string(scene("large-droplet.toml")).unwrap();
+    let sunk = write_scene(&d, "sunk.toml", &large.replace("5.01864e-6", "5.0006e-6"));
+    let sunk_out = d.join("sunk-out");
+    let sunk_out = sunk_out.to_str().unwrap();
+    for verb in [
+        vec!["scene", "check", &sunk],
+        vec!["run", &sunk, "--max-steps", "1", "--in-process", "--out", sunk_out],
+    ] {
+        refuses(&verb, 2, quick, &["liquid.center_m", "raise center_m[2]"]);
+    }
     // A directory or a device as mesh_file.
     let file_scene = |mesh: &str| {
         spreading
@@ -299,7 +310,11 @@ fn a_killed_coupler_leaves_complete_rows_and_a_readable_recording() {
     let d = scratch("sigkill-coupler");
     let out = d.join("out");
     let mut c = start_long(&out, &run_id("kill9"), &["--record-every", "1"]);
-    std::thread::sleep(Duration::from_millis(500));
+    // Killed once the recording holds a complete chunk (the file grows a
+    // chunk at a time), however loaded the machine is.
+    let rec = out.join("recording.mcap");
+    let chunked = || std::fs::metadata(&rec).map(|m| m.len() > 4096).unwrap_or(false);
+    assert!(wait_for(Duration::from_secs(30), chunked), "no chunk written in 30 s");
     kill(c.id(), libc::SIGKILL);
     wait_exit(&mut c, Duration::from_secs(10)).expect("the coupler dies");
     for csv in ["steps.csv", "observables.csv"] {
@@ -314,7 +329,6 @@ fn a_killed_coupler_leaves_complete_rows_and_a_readable_recording() {
         }
         assert!(rows > 10, "{csv} kept only {rows} rows");
     }
-    let rec = out.join("recording.mcap");
     let o = coupler(&["replay", rec.to_str().unwrap(), "info"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let info = String::from_utf8_lossy(&o.stdout);

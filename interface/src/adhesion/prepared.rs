@@ -65,8 +65,11 @@ pub enum PreparedPartner {
 /// attraction times the piece's area (see [`PreparedPartner::target_quadrature`]).
 pub const TARGET_TOLERANCE: f64 = 1e-3;
 
-/// Most halvings of a target fan triangle's sides (at most 4^5 = 1024 pieces each).
-pub const TARGET_MAX_DEPTH: u32 = 5;
+/// Most halvings of a target fan triangle's sides (at most 4^3 = 64 pieces
+/// each). Deeper cuts bought nothing on the default spreading run: at 5 the
+/// action-reaction imbalance over 2 ps was 2.970e-3 against 2.976e-3 at 3,
+/// for 2.25 times the cost.
+pub const TARGET_MAX_DEPTH: u32 = 3;
 
 impl PreparedPartner {
     /// Prepares `partner` for the law `law` (validated).

@@ -516,6 +516,12 @@ impl PartnerMesh {
         let mut best: Option<(f64, Vec3, Vec3, u32)> = None;
         for &fi in &buf {
             let face = &self.faces[fi as usize];
+            // No point of a face is nearer than its bounding sphere: a face
+            // that cannot beat the best so far is skipped (the margin, in
+            // units of sigma, keeps round-off from changing the result).
+            if best.is_some_and(|b| (xr - face.centre).norm() - face.radius >= b.0 + 1e-9) {
+                continue;
+            }
             let mut offer = |p: Vec3, n: Vec3, edges: &[Edge]| {
                 let (d, y) = closest_on_polygon(p, n, edges, xr);
                 if best.is_none_or(|b| d < b.0) {
