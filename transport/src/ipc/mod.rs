@@ -156,13 +156,18 @@ pub fn create_node(run_id: &str, who: &str) -> Result<Node<Svc>, IpcError> {
 }
 
 /// Removes the resources of dead mmcl nodes (processes killed without
-/// cleaning up). Returns how many dead nodes were cleaned.
+/// cleaning up). Returns how many dead nodes were cleaned. A dead node whose
+/// details are gone (killed while being created, or cleaned meanwhile by
+/// another process) is left alone: iceoryx2 would clean it with its global
+/// configuration, not [`config`], looking up config files and warning.
 pub fn cleanup_stale() -> usize {
     let cfg = config();
     let mut dead = Vec::new();
     let _ = Node::<Svc>::list(&cfg, |state| {
         if let NodeState::Dead(view) = state {
-            dead.push(view);
+            if view.details().is_some() {
+                dead.push(view);
+            }
         }
         CallbackProgression::Continue
     });
