@@ -310,11 +310,12 @@ fn a_killed_coupler_leaves_complete_rows_and_a_readable_recording() {
     let d = scratch("sigkill-coupler");
     let out = d.join("out");
     let mut c = start_long(&out, &run_id("kill9"), &["--record-every", "1"]);
-    // Killed once the recording holds a complete chunk (the file grows a
-    // chunk at a time), however loaded the machine is.
+    // Killed once the recording holds a complete chunk (replay reads it
+    // while it grows), however loaded the machine is: a chunk's bytes land
+    // over several writes, so the file's size alone does not say so.
     let rec = out.join("recording.mcap");
-    let chunked = || std::fs::metadata(&rec).map(|m| m.len() > 4096).unwrap_or(false);
-    assert!(wait_for(Duration::from_secs(30), chunked), "no chunk written in 30 s");
+    let readable = || coupler(&["replay", rec.to_str().unwrap(), "info"]).status.success();
+    assert!(wait_for(Duration::from_secs(30), readable), "no complete chunk in 30 s");
     kill(c.id(), libc::SIGKILL);
     wait_exit(&mut c, Duration::from_secs(10)).expect("the coupler dies");
     for csv in ["steps.csv", "observables.csv"] {
