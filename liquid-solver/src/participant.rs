@@ -166,12 +166,15 @@ impl LiquidParticipant {
         self.state.time = self.solver.time_s();
     }
 
-    /// The wetting of every face from its centroid's gap to `partner`.
+    /// The wetting of every face from its centroid's gap to `partner`: one
+    /// closest-point query per face and substep, so the faces run in
+    /// parallel (collected in face order: the same for any thread count).
     fn face_wetting(&self, partner: &PreparedPartner, switch: &WettingSwitch) -> Vec<FaceWetting> {
+        use rayon::prelude::*;
         let x = self.solver.positions();
         self.solver
             .surface_faces()
-            .iter()
+            .par_iter()
             .map(|q| {
                 let c = q.nodes.iter().map(|&n| x[n]).sum::<Vec3>() * 0.25;
                 match partner.gap(c) {
