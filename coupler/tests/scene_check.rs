@@ -115,7 +115,7 @@ fn zero_and_negative_values() {
         &base().replace("density_kg_per_m3 = 1000.0", "density_kg_per_m3 = 0.0"),
         &["liquid.density_kg_per_m3", "= 0 "],
     );
-    rejects("negative-dt", &base().replace("dt_s = 5.0e-15", "dt_s = -5.0e-15"), &["time.dt_s"]);
+    rejects("negative-dt", &base().replace("dt_s = \"auto\"", "dt_s = -5.0e-15"), &["time.dt_s"]);
     rejects(
         "zero-divisions",
         &base().replace("divisions = [18, 9, 3]", "divisions = [18, 0, 3]"),

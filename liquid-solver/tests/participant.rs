@@ -219,6 +219,30 @@ fn energy_is_conserved_without_viscosity() {
     assert!(drift < QUADRATURE_DRIFT, "energy drift {drift:e}");
 }
 
+/// Largest |E - E0| / |E0| over 3 ps with 20 fs coupling steps: the
+/// adhesion integral is taken once per coupling step and the bulk substeps
+/// see the LJ wall through its linear model, which misses how the force
+/// changes along the surface within the step. Measured 1.33e-2 (6.0e-3 at
+/// 10 fs, 2.07e-3 at 4 fs, the 2 fs figure above); evaluating the integral
+/// at every substep gave 3.8e-3 at 20 fs, for several times the cost.
+const LONG_STEP_DRIFT: f64 = 2e-2;
+
+/// The same drop with 20 fs coupling steps: the total holds to
+/// [`LONG_STEP_DRIFT`]. (Freezing the wall force over the step instead, with
+/// no linear model, drifts less here, 4.6e-3, but is then stable only below
+/// the wall's own limit, about 40 fs on the spreading scene: the model buys
+/// the longer steps.)
+#[test]
+fn energy_is_conserved_over_long_coupling_steps() {
+    let plan = wetting_plan(50.0, 1e-7);
+    let (totals, wetted) = ledger(&plan, 150, 2e-14);
+    let e0 = totals[0];
+    let drift = totals.iter().map(|e| (e - e0).abs()).fold(0.0, f64::max) / e0.abs();
+    println!("3 ps, 20 fs coupling steps: largest |E - E0| / |E0| = {drift:.3e}, wetted area {wetted:.3e} m^2");
+    assert!(wetted > 1e-18, "the drop wets the plate: {wetted:e} m^2");
+    assert!(drift < LONG_STEP_DRIFT, "energy drift {drift:e}");
+}
+
 /// With viscosity the total falls, and never climbs back by more than the
 /// quadrature noise of the inviscid run.
 #[test]

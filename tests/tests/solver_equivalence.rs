@@ -5,7 +5,8 @@
 use std::path::Path;
 use tests::*;
 
-const STEPS: &str = "200";
+/// Coupling steps per run: 6 ps of the spreading scene at its automatic step.
+const STEPS: &str = "100";
 
 fn run(scene: &str, out: &Path, extra: &[&str]) {
     let s = repo().join(scene);
