@@ -180,3 +180,108 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
         plan.coupling.scheme, plan.coupling.acceleration
     );
 }
+
+// The scene mutations of the interface's property-based tests.
+#[cfg(all(test, feature = "solvers"))]
+#[path = "../../interface/tests/support/scene_mutations.rs"]
+mod scene_mutations;
+
+/// What `scene check` does (validate, then build the meshes through the
+/// solvers' builders) over mutated shipped scenes: a summary or a clear
+/// error, never a panic.
+#[cfg(all(test, feature = "solvers"))]
+mod fuzz {
+    use super::scene_mutations::{mild_edit, render, scenes_dir, shipped, Case, Scene};
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+    use std::panic::{catch_unwind, AssertUnwindSafe};
+    use std::sync::OnceLock;
+
+    /// Plans estimated above this are validated but not built: a case must
+    /// stay fast (mesh 1 with the paper's substrate is about 16 MB).
+    const BUILD_CAP_BYTES: f64 = 40e6;
+
+    fn scenes() -> &'static [Scene] {
+        static S: OnceLock<Vec<Scene>> = OnceLock::new();
+        S.get_or_init(shipped)
+    }
+
+    fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
+        p.downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn scene_check_summarises_or_refuses() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static BUILT: AtomicUsize = AtomicUsize::new(0);
+        let config = Config {
+            cases: 600,
+            rng_seed: RngSeed::Fixed(0x5eed_0101),
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let strategy = (any::<usize>(), proptest::collection::vec(mild_edit(), 1..3));
+        let result = proptest::test_runner::TestRunner::new(config).run(&strategy, |(scene, edits)| one_case(scene, edits, &BUILT));
+        if let Err(e) = result {
+            panic!("{e}");
+        }
+        // The mild edits keep many scenes valid, so the builders do run.
+        let built = BUILT.load(Ordering::Relaxed);
+        assert!(built > 120, "only {built} of 600 cases reached the builders");
+    }
+
+    fn one_case(
+        scene: usize,
+        edits: Vec<super::scene_mutations::Edit>,
+        built: &std::sync::atomic::AtomicUsize,
+    ) -> Result<(), TestCaseError> {
+        let case = Case::Edits { scene, edits };
+        let r = render(&case, scenes());
+        let text = String::from_utf8_lossy(&r.bytes).into_owned();
+        let plan = match catch_unwind(|| Plan::from_toml_str(&text, "fuzz.toml", &scenes_dir())) {
+            Ok(Ok(plan)) => plan,
+            Ok(Err(e)) => {
+                prop_assert!(!e.to_string().trim().is_empty());
+                return Ok(());
+            }
+            Err(p) => return Err(TestCaseError::fail(format!("plan panicked: {}\n{text}", panic_text(p)))),
+        };
+        if plan.estimated_memory_bytes() > BUILD_CAP_BYTES {
+            return Ok(());
+        }
+        built.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        match catch_unwind(AssertUnwindSafe(|| summarise(&plan))) {
+            Ok(Ok(report)) => {
+                for side in ["liquid", "substrate"] {
+                    let nodes = report[side]["nodes"].as_u64();
+                    prop_assert!(nodes.is_some(), "{side} without a node count: {report}");
+                    if nodes != Some(0) {
+                        let q = report[side]["min_scaled_jacobian"].as_f64().unwrap_or(f64::NAN);
+                        prop_assert!(
+                            q > 0.0 && q <= 1.0 + 1e-9,
+                            "{side} mesh with min scaled Jacobian {q} built for\n{text}"
+                        );
+                    }
+                }
+                if plan.liquid().is_some() {
+                    let v = report["liquid"]["volume_m3"].as_f64().unwrap_or(f64::NAN);
+                    prop_assert!(v.is_finite() && v > 0.0, "liquid volume {v} for\n{text}");
+                }
+                if !report["wetting"].is_null() {
+                    let g = report["wetting"]["gamma_w_n_per_m"].as_f64().unwrap_or(f64::NAN);
+                    prop_assert!(g.is_finite(), "gamma_w {g} for\n{text}");
+                }
+            }
+            Ok(Err(e)) => {
+                let msg = format!("{e:#}");
+                prop_assert!(msg.trim().len() > 10, "bare message {msg:?} for\n{text}");
+            }
+            Err(p) => return Err(TestCaseError::fail(format!("scene check panicked: {}\n{text}", panic_text(p)))),
+        }
+        Ok(())
+    }
+}
