@@ -18,7 +18,13 @@
 //! the middle of a chunk: every verb then works on the messages of the
 //! complete chunks before the damage and says how many it recovered. A file
 //! that is not a regular MCAP file, or larger than the memory available, is
-//! refused with a message naming it.
+//! refused with a message naming it. Damage anywhere else (a record length
+//! past the end of the file, a chunk whose CRC fails, a message that is not
+//! a JSON object) is treated the same way: the MCAP reader only sees the
+//! records before it, so it neither overflows nor allocates what a damaged
+//! length asks. A channel of this coupler's topics with another encoding or
+//! schema is refused by name; a message whose content is not what its
+//! schema says is refused by the verb that needs it, naming topic and step.
 
 use crate::interface_vtk::write_interface_vtu;
 use crate::record::{decode_point_cloud, LOG_TIME_SCALE};
@@ -102,49 +108,95 @@ impl Recording {
             }
         }
         let buf = std::fs::read(path).with_context(|| format!("reading {name}"))?;
+        if buf.is_empty() {
+            bail!("{name} is not a recording: the file is empty (0 bytes)");
+        }
         if !buf.starts_with(mcap::MAGIC) {
             bail!("{name} is not an MCAP file: it does not start with the MCAP magic bytes");
         }
-        let has_summary = mcap::Summary::read(&buf).ok().flatten().is_some();
-        let mut damage: Option<String> = None;
+        // The reader is handed only the records that lie whole in the file:
+        // a length field past the end (a truncated or damaged file) would
+        // otherwise overflow or allocate without bound inside it.
+        let (intact, framing) = complete_records(&buf);
+        let data = &buf[..intact];
+        let mut damage: Option<String> = framing;
+        let has_summary = guarded(|| mcap::Summary::read(&buf).ok().flatten().is_some()).unwrap_or(false);
+        let options = mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs;
         let mut metadata = BTreeMap::new();
-        let reader = mcap::read::LinearReader::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into())
-            .with_context(|| format!("reading {name}"))?;
-        for rec in reader {
-            match rec {
-                Ok(mcap::records::Record::Metadata(m)) => {
-                    metadata.insert(m.name.clone(), m.metadata.clone());
+        let scanned = guarded(|| -> anyhow::Result<Option<String>> {
+            let reader = mcap::read::LinearReader::new_with_options(data, options).with_context(|| format!("reading {name}"))?;
+            for rec in reader {
+                match rec {
+                    Ok(mcap::records::Record::Metadata(m)) => {
+                        metadata.insert(m.name.clone(), m.metadata.clone());
+                    }
+                    Ok(_) => {}
+                    Err(e) => return Ok(Some(format!("record scan stopped: {e}"))),
                 }
-                Ok(_) => {}
-                Err(e) => {
-                    damage.get_or_insert_with(|| format!("record scan stopped: {e}"));
-                    break;
+            }
+            Ok(None)
+        });
+        match scanned {
+            Ok(r) => {
+                if let Some(d) = r? {
+                    damage.get_or_insert(d);
                 }
+            }
+            Err(panic) => {
+                damage.get_or_insert(format!("record scan stopped: the MCAP reader failed ({panic})"));
             }
         }
         let mut messages = Vec::new();
         let mut schemas = BTreeMap::new();
-        let stream = mcap::MessageStream::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into())
-            .with_context(|| format!("reading {name}"))?;
-        for m in stream {
-            let m = match m {
-                Ok(m) => m,
-                Err(e) => {
-                    damage = Some(format!("after {} messages: {e}", messages.len()));
-                    break;
+        let mut foreign = BTreeMap::<String, u64>::new();
+        let streamed = guarded(|| -> anyhow::Result<Option<String>> {
+            let stream = mcap::MessageStream::new_with_options(data, options).with_context(|| format!("reading {name}"))?;
+            for m in stream {
+                let m = match m {
+                    Ok(m) => m,
+                    Err(e) => return Ok(Some(format!("after {} messages: {e}", messages.len()))),
+                };
+                let topic = m.channel.topic.clone();
+                let Some(want) = expected_schema(&topic) else {
+                    // Not a channel this coupler writes: counted and left out.
+                    *foreign.entry(topic).or_default() += 1;
+                    continue;
+                };
+                if !schemas.contains_key(&topic) {
+                    check_channel(&m.channel, want).with_context(|| format!("{name} is not a recording of this coupler"))?;
+                    schemas.insert(topic.clone(), want.to_string());
                 }
-            };
-            let topic = m.channel.topic.clone();
-            if let Some(s) = &m.channel.schema {
-                schemas.entry(topic.clone()).or_insert_with(|| s.name.clone());
-            }
-            match serde_json::from_slice::<Value>(&m.data) {
-                Ok(v) => messages.push((topic, m.log_time, v)),
-                Err(e) => {
-                    damage = Some(format!("after {} messages: a message on {topic} is not JSON: {e}", messages.len()));
-                    break;
+                match serde_json::from_slice::<Value>(&m.data) {
+                    Ok(v) if v.is_object() => messages.push((topic, m.log_time, v)),
+                    Ok(_) => {
+                        return Ok(Some(format!(
+                            "after {} messages: a message on {topic} is JSON but not an object",
+                            messages.len()
+                        )))
+                    }
+                    Err(e) => {
+                        return Ok(Some(format!(
+                            "after {} messages: a message on {topic} is not JSON: {e}",
+                            messages.len()
+                        )))
+                    }
                 }
             }
+            Ok(None)
+        });
+        match streamed {
+            Ok(r) => {
+                if let Some(d) = r? {
+                    damage = Some(d);
+                }
+            }
+            Err(panic) => damage = Some(format!("after {} messages: the MCAP reader failed ({panic})", messages.len())),
+        }
+        for (topic, n) in &foreign {
+            eprintln!("note: {name}: {n} messages on {topic}, not a channel of this coupler, are left out");
+        }
+        if messages.is_empty() && damage.is_none() {
+            bail!("{name} holds no messages of this coupler (a run records its topology and first step at once)");
         }
         if let Some(d) = &damage {
             if messages.is_empty() {
@@ -178,6 +230,179 @@ impl Recording {
             .collect::<Vec<_>>()
             .into_iter()
     }
+}
+
+/// The schema a channel of this coupler has (see `record`), by topic; None
+/// for a topic it does not write.
+fn expected_schema(topic: &str) -> Option<&'static str> {
+    if topic == "/coupling/step" {
+        return Some("mmcl.CouplingStep");
+    }
+    let (role, kind) = topic.strip_prefix('/')?.split_once('/')?;
+    if role != "liquid" && role != "solid" {
+        return None;
+    }
+    match kind {
+        "interface" => Some("foxglove.PointCloud"),
+        "rigid" => Some("mmcl.RigidPose"),
+        "topology" => Some("mmcl.Topology"),
+        "observables" => Some("mmcl.Observables"),
+        _ => None,
+    }
+}
+
+/// A channel of this coupler must carry JSON under its JSON schema.
+fn check_channel(c: &mcap::Channel, want: &str) -> anyhow::Result<()> {
+    let topic = &c.topic;
+    if c.message_encoding != "json" {
+        bail!("channel {topic} has message encoding `{}`, expected `json`", c.message_encoding);
+    }
+    match &c.schema {
+        None => bail!("channel {topic} has no schema, expected the JSON schema `{want}`"),
+        Some(s) if s.name != want || s.encoding != "jsonschema" => bail!(
+            "channel {topic} has the {} schema `{}`, expected the jsonschema `{want}`",
+            s.encoding,
+            s.name
+        ),
+        Some(_) => Ok(()),
+    }
+}
+
+/// The length of the leading run of whole top-level records of an MCAP
+/// file (after its magic), and where the first record that does not fit
+/// lies, if one does not. A chunk that claims an uncompressed size out of
+/// proportion to its bytes counts as damaged too: the reader would
+/// allocate that size before decompressing.
+fn complete_records(buf: &[u8]) -> (usize, Option<String>) {
+    const CHUNK: u8 = 0x06;
+    let mut at = mcap::MAGIC.len();
+    loop {
+        let left = buf.len() - at;
+        if left == 0 || (left == mcap::MAGIC.len() && buf[at..] == *mcap::MAGIC) {
+            return (buf.len(), None);
+        }
+        if left < 9 {
+            return (at, Some(format!("the file ends inside the record header at byte {at}")));
+        }
+        let op = buf[at];
+        let len = u64::from_le_bytes(buf[at + 1..at + 9].try_into().expect("8 bytes"));
+        let room = (left - 9) as u64;
+        if len > room && op == CHUNK && len < 1 << 40 {
+            // A run killed while writing a chunk: the reader streams the
+            // messages before the cut, if what is there reads as records.
+            let bound = (64u64 << 20).max(len.saturating_mul(1000));
+            let size = buf
+                .get(at + 25..at + 33)
+                .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")));
+            if size.is_some_and(|s| s <= bound) && scan_chunk(&buf[at..], bound as usize, false).is_ok() {
+                return (
+                    buf.len(),
+                    Some(format!("the file ends inside the chunk at byte {at} ({room} of its {len} bytes)")),
+                );
+            }
+        }
+        if len > room {
+            return (
+                at,
+                Some(format!(
+                    "the record at byte {at} (opcode {op:#04x}) has length {len}, past the end of the file ({room} bytes left)"
+                )),
+            );
+        }
+        let end = at + 9 + len as usize;
+        if op == CHUNK {
+            // Message start and end time, then the uncompressed size.
+            let size = buf[at + 9..end]
+                .get(16..24)
+                .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")));
+            let bound = (64u64 << 20).max(len.saturating_mul(1000));
+            match size {
+                Some(size) if size <= bound => {
+                    if let Err(e) = scan_chunk(&buf[at..end], bound as usize, true) {
+                        return (at, Some(format!("the chunk at byte {at} is damaged: {e}")));
+                    }
+                }
+                Some(size) => {
+                    return (
+                        at,
+                        Some(format!(
+                            "the chunk at byte {at} claims {size} uncompressed bytes from {len} bytes: its header is damaged"
+                        )),
+                    )
+                }
+                None => return (at, Some(format!("the chunk at byte {at} is too short for a chunk header"))),
+            }
+        }
+        at = end;
+    }
+}
+
+/// Reads the records of one chunk record (opcode, length and body, or the
+/// start of them in a truncated file), each nested record no longer than
+/// `limit`; `whole` also checks its CRC before any record in it is read.
+/// Damaged compressed bytes would otherwise decode to record lengths the
+/// MCAP reader allocates.
+fn scan_chunk(record: &[u8], limit: usize, whole: bool) -> Result<(), String> {
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let mut r = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_prevalidate_chunk_crcs(whole)
+            .with_record_length_limit(limit),
+    );
+    let mut rest = record;
+    while let Some(event) = r.next_event() {
+        match event {
+            // The bytes given are used up: the chunk read so far is sound.
+            Ok(LinearReadEvent::ReadRequest(_)) if rest.is_empty() => return Ok(()),
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(rest.len());
+                r.insert(n).copy_from_slice(&rest[..n]);
+                r.notify_read(n);
+                rest = &rest[n..];
+            }
+            Ok(LinearReadEvent::Record { .. }) => {}
+            Err(e) => return Err(e.to_string()),
+        }
+    }
+    Ok(())
+}
+
+/// Runs `f`; a panic (of the MCAP reader on a damaged file) becomes its
+/// message instead of ending the verb, and is not reported by the hook.
+fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    std::panic::set_hook(hook);
+    r.map_err(|p| {
+        p.downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "a panic".into())
+    })
+}
+
+/// The `step` of a message on `topic`.
+fn step_of(topic: &str, v: &Value) -> anyhow::Result<u64> {
+    v.get("step")
+        .and_then(Value::as_u64)
+        .with_context(|| format!("a message on {topic} has no step number (`step`, a whole number >= 0)"))
+}
+
+/// Decodes a point-cloud message of `topic` into `s`, checking its nodes
+/// against the faces of the topology.
+fn decode_interface(topic: &str, v: &Value, s: &mut InterfaceState, faces: &[Face]) -> anyhow::Result<u64> {
+    let step = step_of(topic, v)?;
+    decode_point_cloud(v, s).with_context(|| {
+        format!("the {topic} message of step {step} is not a point cloud of this coupler (`data`: base64 of whole 72-byte nodes; `time_s`: a number)")
+    })?;
+    let n = s.node_count();
+    if let Some(bad) = faces.iter().flatten().find(|&&i| i as usize >= n) {
+        bail!("the topology names node {bad}, but the {topic} message of step {step} has {n} nodes");
+    }
+    Ok(step)
 }
 
 /// Runs `coupler replay`.
@@ -269,12 +494,14 @@ fn write_csv(path: &Path, keys: &[String], rows: &[Vec<f64>]) -> anyhow::Result<
     write().with_context(|| format!("writing {}", path.display()))
 }
 
-fn faces_of(rec: &Recording, role: Role) -> Vec<Face> {
-    rec.on(&format!("/{role}/topology"))
-        .next()
-        .and_then(|v| v.get("faces").cloned())
-        .and_then(|f| serde_json::from_value::<Vec<Face>>(f).ok())
-        .unwrap_or_default()
+fn faces_of(rec: &Recording, role: Role) -> anyhow::Result<Vec<Face>> {
+    let topic = format!("/{role}/topology");
+    let Some(v) = rec.on(&topic).next() else { return Ok(Vec::new()) };
+    match v.get("faces") {
+        None => Ok(Vec::new()),
+        Some(f) => serde_json::from_value::<Vec<Face>>(f.clone())
+            .with_context(|| format!("the faces of the {topic} message are not lists of 4 node numbers")),
+    }
 }
 
 fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
@@ -283,12 +510,13 @@ fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
         let msgs: Vec<&Value> = rec.on(&format!("/{role}/observables")).collect();
         let (k, r) = table(&msgs);
         write_csv(&out.join(format!("observables-{role}.csv")), &k, &r)?;
-        let faces: Vec<[usize; 4]> = faces_of(rec, role).iter().map(|f| f.map(|n| n as usize)).collect();
+        let topology = faces_of(rec, role)?;
+        let faces: Vec<[usize; 4]> = topology.iter().map(|f| f.map(|n| n as usize)).collect();
         let mut pvd: Option<fem::vtk::PvdWriter> = None;
-        for v in rec.on(&format!("/{role}/interface")) {
+        let topic = format!("/{role}/interface");
+        for v in rec.on(&topic) {
             let mut s = InterfaceState::none();
-            decode_point_cloud(v, &mut s).context("bad interface message")?;
-            let step = v.get("step").and_then(Value::as_u64).unwrap_or(0);
+            let step = decode_interface(&topic, v, &mut s, &topology)?;
             let name = format!("{role}-interface-{step:06}.vtu");
             write_interface_vtu(&out.join(&name), &s, &faces)?;
             let pvd = match &mut pvd {
@@ -337,6 +565,9 @@ fn plot(rec: &Recording, out: &Path) -> anyhow::Result<()> {
             one(format!("coupling-{k}"), &format!("coupling {k}"), k, &t, &y)?;
         }
     }
+    if written.is_empty() {
+        bail!("nothing to plot: the recording holds no observables and no coupling steps");
+    }
     for p in &written {
         println!("{}", p.display());
     }
@@ -345,16 +576,18 @@ fn plot(rec: &Recording, out: &Path) -> anyhow::Result<()> {
 
 /// The recorded state of `role` at each recorded step: step -> state.
 fn states(rec: &Recording, role: Role) -> anyhow::Result<BTreeMap<u64, InterfaceState>> {
-    let faces: Arc<[Face]> = Arc::from(faces_of(rec, role));
+    let faces: Arc<[Face]> = Arc::from(faces_of(rec, role)?);
     let mut out = BTreeMap::new();
-    for v in rec.on(&format!("/{role}/interface")) {
+    let topic = format!("/{role}/interface");
+    for v in rec.on(&topic) {
         let mut s = InterfaceState::none();
         s.geometry = Geometry::Mesh;
         s.faces = faces.clone();
-        decode_point_cloud(v, &mut s).context("bad interface message")?;
-        out.insert(v.get("step").and_then(Value::as_u64).unwrap_or(0), s);
+        let step = decode_interface(&topic, v, &mut s, &faces)?;
+        out.insert(step, s);
     }
-    for v in rec.on(&format!("/{role}/rigid")) {
+    let topic = format!("/{role}/rigid");
+    for v in rec.on(&topic) {
         let arr =
             |k: &str| -> Vec3 { Vec3::from(serde_json::from_value::<[f64; 3]>(v.get(k).cloned().unwrap_or_default()).unwrap_or([0.0; 3])) };
         let sphere = v.get("geometry").and_then(Value::as_str) == Some("sphere");
@@ -368,7 +601,7 @@ fn states(rec: &Recording, role: Role) -> anyhow::Result<BTreeMap<u64, Interface
             velocity: arr("velocity_m_per_s"),
         };
         s.force = arr("force_n");
-        out.insert(v.get("step").and_then(Value::as_u64).unwrap_or(0), s);
+        out.insert(step_of(&topic, v)?, s);
     }
     Ok(out)
 }
