@@ -97,7 +97,7 @@ fn main() -> ExitCode {
 }
 
 /// Exit code for bad input: usage, a scene error, an output directory or
-/// run id in use.
+/// run id in use, a solver binary of another build.
 pub const EXIT_USAGE: u8 = 2;
 /// Exit code of a run a step guard stopped (a solver went unstable), as
 /// for the standalone solvers.
@@ -116,7 +116,8 @@ fn exit_code(err: &anyhow::Error) -> u8 {
         let usage = cause.downcast_ref::<probe::UsageError>().is_some()
             || cause.downcast_ref::<interface::scene::SceneError>().is_some()
             || matches!(cause.downcast_ref(), Some(run_output::OutputError::InUse { .. }))
-            || matches!(cause.downcast_ref(), Some(transport::ipc::IpcError::RunIdInUse { .. }));
+            || matches!(cause.downcast_ref(), Some(transport::ipc::IpcError::RunIdInUse { .. }))
+            || cause.downcast_ref::<supervise::SolverMismatch>().is_some();
         if usage {
             return EXIT_USAGE;
         }

@@ -149,6 +149,24 @@ fn solver_command(role: Role, run_id: &str, scene: &Path) -> anyhow::Result<(Pat
     }
 }
 
+/// Before anything starts: each solver binary beside the coupler must be
+/// of this coupler's build ([`crate::supervise::check_solver`]); where one
+/// is missing the coupler serves that solver itself, and says so.
+fn check_solver_binaries() -> anyhow::Result<()> {
+    for role in [Role::Liquid, Role::Solid] {
+        let exe = binary_for(role);
+        if exe.exists() {
+            crate::supervise::check_solver(&exe, role)?;
+        } else {
+            eprintln!(
+                "note: no {} beside the coupler; the {role} runs as `coupler serve-solver` (the same solver library) in its own process",
+                exe.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Arguments of the hidden `coupler serve-solver` subcommand.
 #[derive(clap::Args, Debug)]
 pub struct ServeSolverArgs {
@@ -221,6 +239,9 @@ impl RunArgs {
 pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
     signals::install();
     let plan = Plan::from_file_with(&args.scene, &args.overrides())?;
+    if !args.in_process && !args.attach && !args.fake {
+        check_solver_binaries()?;
+    }
     let end_time = plan.time.end_time_s;
     let out_path = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&plan.name));
     let mut out = OutputDir::claim(&out_path)?;

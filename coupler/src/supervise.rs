@@ -166,3 +166,102 @@ impl Drop for Supervisor {
         self.stop(Duration::ZERO);
     }
 }
+
+/// A solver binary beside the coupler that cannot serve it: built from
+/// other sources (another identity, or one that predates the handshake),
+/// or not runnable. Bad input: exit 2, before anything starts.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "the {role} solver {path} {problem}, but this coupler is `{ours}`: rebuild them together with \
+     `cargo build --release --workspace` (without `--release` for a debug coupler), or remove {path} \
+     so the coupler serves the {role} from its own executable"
+)]
+pub struct SolverMismatch {
+    /// The solver binary.
+    pub path: PathBuf,
+    /// The role it would serve.
+    pub role: Role,
+    /// What it answered, or why it could not.
+    pub problem: String,
+    /// This coupler's build identity.
+    pub ours: String,
+}
+
+/// How long a solver binary may take to print its identity.
+const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// Runs `program args...` with no input; (exit status, stdout, stderr), or
+/// why it could not be run or did not end within [`HANDSHAKE_TIMEOUT`].
+fn ask(program: &Path, args: &[&str]) -> Result<(ExitStatus, String, String), String> {
+    use std::process::Stdio;
+    let dir = std::env::temp_dir();
+    let tag = format!("mmcl-handshake-{}-{}", std::process::id(), args.join("-"));
+    let (so, se) = (dir.join(format!("{tag}.out")), dir.join(format!("{tag}.err")));
+    let files = (std::fs::File::create(&so), std::fs::File::create(&se));
+    let (Ok(out), Ok(err)) = files else {
+        return Err(format!("cannot create the handshake files in {}", dir.display()));
+    };
+    // Output to files, not pipes: a binary that prints much cannot block.
+    let child = Command::new(program)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(out)
+        .stderr(err)
+        .spawn();
+    let result = match child {
+        Err(e) => Err(format!("cannot be run ({e})")),
+        Ok(mut child) => {
+            let start = Instant::now();
+            loop {
+                match child.try_wait() {
+                    Ok(Some(status)) => break Ok(status),
+                    Ok(None) if start.elapsed() < HANDSHAKE_TIMEOUT => std::thread::sleep(Duration::from_millis(10)),
+                    _ => {
+                        let _ = child.kill();
+                        let _ = child.wait();
+                        break Err(format!(
+                            "did not answer `{}` within {} s",
+                            args.join(" "),
+                            HANDSHAKE_TIMEOUT.as_secs()
+                        ));
+                    }
+                }
+            }
+        }
+    };
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default().trim().to_string();
+    let (stdout, stderr) = (read(&so), read(&se));
+    let _ = std::fs::remove_file(&so);
+    let _ = std::fs::remove_file(&se);
+    result.map(|s| (s, stdout, stderr))
+}
+
+/// Checks that the solver binary `path` was built from the same sources
+/// as this coupler: it must print this coupler's
+/// [`transport::build_identity`] for `identity`.
+pub fn check_solver(path: &Path, role: Role) -> Result<(), SolverMismatch> {
+    let ours = transport::build_identity().to_string();
+    let problem = match ask(path, &["identity"]) {
+        Err(why) => why,
+        Ok((status, out, _)) if status.success() && out == ours => return Ok(()),
+        Ok((status, out, _)) if status.success() => format!("is `{out}`"),
+        Ok((status, _, err)) => {
+            let version = match ask(path, &["--version"]) {
+                Ok((s, v, _)) if s.success() && !v.is_empty() => format!("`{v}`"),
+                _ => "no version".to_string(),
+            };
+            let first = err.lines().next().unwrap_or("").trim();
+            format!(
+                "does not answer the build handshake (`identity` {}{}{first}) and reports {version}: it was built from older sources",
+                describe_status(status),
+                if first.is_empty() { "" } else { ": " }
+            )
+        }
+    };
+    Err(SolverMismatch {
+        path: path.to_path_buf(),
+        role,
+        problem,
+        ours,
+    })
+}

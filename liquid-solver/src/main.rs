@@ -56,6 +56,9 @@ enum Command {
         /// The scene file (TOML).
         scene: PathBuf,
     },
+    /// Print the build identity the coupler checks before it starts this binary.
+    #[command(hide = true)]
+    Identity,
 }
 
 fn main() -> ExitCode {
@@ -91,6 +94,10 @@ fn main() -> ExitCode {
 fn real_main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Identity => {
+            println!("{}", transport::build_identity());
+            Ok(())
+        }
         Command::Serve { run_id, scene } => {
             let plan = Plan::from_file(&scene)?;
             let mut p = liquid_solver::participant::LiquidParticipant::from_plan(&plan)?;

@@ -60,6 +60,9 @@ enum Command {
         /// The scene file (TOML).
         scene: PathBuf,
     },
+    /// Print the build identity the coupler checks before it starts this binary.
+    #[command(hide = true)]
+    Identity,
 }
 
 fn load(path: &Path, overrides: &Overrides) -> Result<(Plan, SolidConfig), SolidError> {
@@ -81,6 +84,10 @@ fn code_of(err: &anyhow::Error) -> u8 {
 
 fn main_inner(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Identity => {
+            println!("{}", transport::build_identity());
+            Ok(())
+        }
         Command::Serve { run_id, scene } => {
             let plan = Plan::from_file(&scene)?;
             let mut p = solid_solver::participant::SolidParticipant::from_plan(&plan)?;
