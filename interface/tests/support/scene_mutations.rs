@@ -557,7 +557,7 @@ pub fn render(case: &Case, scenes: &[Scene]) -> Rendered {
         Case::Truncate { scene, per_mille } => {
             let s = &pick(*scene).text;
             Rendered {
-                bytes: s[..cut(s, *per_mille)].as_bytes().to_vec(),
+                bytes: s.as_bytes()[..cut(s, *per_mille)].to_vec(),
                 touched: None,
                 retyped: false,
                 inner_keys: Vec::new(),
