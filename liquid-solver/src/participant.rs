@@ -9,28 +9,27 @@
 //! refined where the gap changes across a face). Faces that cannot reach
 //! the partner stay dry and get no points.
 //!
-//! # Multiple time steps: the adhesion as an impulse
+//! # Multiple time steps: the adhesion integral once per coupling step
 //! The adhesion is the costly force (a surface integral over the partner at
-//! every point) and the slow one beside the bulk's viscous modes, whose
-//! explicit limit is h^2 / nu (25 fs on mesh 1, against 140 fs for its
-//! pressure waves and 120 fs for the copper). So it is evaluated once per
-//! coupling step, at the step's start: the traction -u n at the rule's
-//! points as consistent nodal forces and, for every face, the wetted
-//! fraction of its centroid's gap and its gradient
-//! (`interface::adhesion::WettingSwitch`), which the capillary energy and
-//! its exact gradient use. The bulk then takes as many substeps as its own
-//! stable step asks for, and the adhesion acts as an impulse of the whole
-//! coupling step on the first of them (the impulse or Verlet-I form of
-//! multiple time stepping: a composition of a kick and leapfrog steps, so
-//! symplectic and second order), the wetting at every substep. The LJ wall's
-//! normal stiffness is made implicit in the impulse
-//! (`LiquidParticipant::wall_implicit_impulse`), so the stiff wall (a
-//! surface node's vibration period against it is about 0.15 ps) does not
-//! limit the coupling step; the bulk's wave bound does (impulse schemes
-//! resonate at half a fast period). Measured on the default spreading scene
-//! over 3 ps: at 60 fs (the copper's limit times the safety factor 0.5)
-//! against the seed's 5 fs, the contact radius agrees to 0.22 % and the
-//! wetted area to 0.45 %, for a tenth of the wall time.
+//! every point), and the bulk's explicit limit is viscous, h^2 / nu (25 fs
+//! on mesh 1, against 140 fs for its pressure waves and 120 fs for the
+//! copper). So the integral is taken once per coupling step, at the step's
+//! start: the traction -u n at the rule's points as consistent nodal forces
+//! and, for every face, the wetted fraction of its centroid's gap and its
+//! gradient (`interface::adhesion::WettingSwitch`), which the capillary
+//! energy and its exact gradient use. The bulk then takes as many substeps
+//! as its own stable step and the LJ wall's stiffness ask for, and before
+//! each the adhesion force of every node within the cutoff is its linear
+//! model about the step's start (`WallModel`: the force there plus the
+//! plate law's normal stiffness at the node's gap), so the stiff wall (a
+//! surface node's vibration period against it is about 0.15 ps) is
+//! resolved by the cheap substeps and does not limit the coupling step.
+//! The wetting stays as it was at the step's start. Measured on the default
+//! spreading scene over 3 ps: at 60 fs (the copper's limit times the
+//! safety factor 0.5) against the seed's 5 fs, the contact radius agrees to
+//! 0.03 % and the wetted area to 0.85 %, for a tenth of the wall time. The
+//! price is energy: the model misses how the force changes along the
+//! surface within a step (see the README's *Time step*).
 //!
 //! Reported per interface node: position, the solver's stored velocity
 //! (v^{n-1/2}) and the applied traction, as the area-weighted mean of the
@@ -304,7 +303,7 @@ impl LiquidParticipant {
     /// The stable coupling step and bulk substep at the current state. The
     /// bulk substep is the solver's own estimate. The wall's stiffness is
     /// resolved by the substeps through its linear model, so it limits them
-    /// (see [`WallModel`]), not the coupling step; that stays below the
+    /// (see `WallModel`), not the coupling step; that stays below the
     /// bulk's undamped wave bound 2 / omega_max, within which the model's
     /// error (what the partner's frozen field and the linearisation miss) is
     /// small. Without a partner both are the bulk step.
