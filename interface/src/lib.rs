@@ -14,16 +14,3 @@ pub mod guard;
 pub mod participant;
 pub mod scene;
 pub mod units;
-
-/// The sources of the contract that a solver process and the coupler must
-/// share (the interface data, the participant protocol and the scene
-/// schema both sides parse), for the build identity the coupler checks
-/// before it starts a solver binary (`transport::build_identity`).
-pub const CONTRACT_SOURCES: &[&str] = &[
-    include_str!("exchange.rs"),
-    include_str!("participant.rs"),
-    include_str!("scene/mod.rs"),
-    include_str!("scene/file.rs"),
-    include_str!("scene/plan.rs"),
-    include_str!("scene/check.rs"),
-];

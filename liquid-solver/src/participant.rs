@@ -86,6 +86,9 @@ struct WallModel {
     /// The substep the model's stiffness allows, 2 sqrt(m / k) over the
     /// nodes with k > 0, s (infinite for none).
     stable_dt_s: f64,
+    /// The model's forces at the latest positions, N, per entry of `nodes`
+    /// (kept between substeps: no allocation per substep).
+    forces: Vec<Vec3>,
 }
 
 /// One surface node of a [`WallModel`].
@@ -105,23 +108,27 @@ struct WallNode {
 impl WallModel {
     /// No partner: no forces, no limit.
     fn none() -> Self {
+        Self::new(Vec::new(), f64::INFINITY)
+    }
+
+    fn new(nodes: Vec<WallNode>, stable_dt_s: f64) -> Self {
+        let forces = vec![Vec3::zeros(); nodes.len()];
         WallModel {
-            nodes: Vec::new(),
-            stable_dt_s: f64::INFINITY,
+            nodes,
+            stable_dt_s,
+            forces,
         }
     }
 
     /// Writes the model's forces at the solver's positions into its external forces.
-    fn apply(&self, solver: &mut LiquidSolver) {
+    fn apply(&mut self, solver: &mut LiquidSolver) {
         let x = solver.positions();
-        let f: Vec<Vec3> = self
-            .nodes
-            .iter()
-            .map(|w| w.f0 - w.direction * (w.stiffness * w.direction.dot(&(x[w.node] - w.x0))))
-            .collect();
-        let forces = solver.external_forces_mut();
-        for (w, f) in self.nodes.iter().zip(f) {
-            forces[w.node] = f;
+        for (w, f) in self.nodes.iter().zip(&mut self.forces) {
+            *f = w.f0 - w.direction * (w.stiffness * w.direction.dot(&(x[w.node] - w.x0)));
+        }
+        let external = solver.external_forces_mut();
+        for (w, f) in self.nodes.iter().zip(&self.forces) {
+            external[w.node] = *f;
         }
     }
 }
@@ -148,7 +155,7 @@ pub struct LiquidParticipant {
     surface: SurfaceMesh,
     faces: Arc<[Face]>,
     state: InterfaceState,
-    checkpoint: Option<(LiquidState, InterfaceState, [f64; 2])>,
+    checkpoint: Option<(LiquidState, InterfaceState, [f64; 3])>,
     pool: Option<rayon::ThreadPool>,
     /// Stable coupling step at the current state, s (module docs). A full
     /// element pass, so it is computed once per step (after it) and read
@@ -156,6 +163,9 @@ pub struct LiquidParticipant {
     stable_dt_s: f64,
     /// Stable bulk substep at the current state, s.
     bulk_dt_s: f64,
+    /// The bulk substep of the last coupling step (the bulk's and the LJ
+    /// wall's limits together), s; the bulk's stable step before the first.
+    substep_dt_s: f64,
 }
 
 fn participant_error(e: LiquidError) -> ParticipantError {
@@ -205,11 +215,13 @@ impl LiquidParticipant {
         let faces: Arc<[Face]> = surface.faces.iter().map(|f| f.map(|n| n as u32)).collect::<Vec<_>>().into();
         let positions = surface.gather(solver.positions());
         let velocities = surface.gather(solver.velocities());
+        let stable = solver.stable_time_step().dt_s;
         let mut p = Self {
             rule: SurfaceQuadrature::uniform(faces.len()),
             state: InterfaceState::mesh(solver.time_s(), faces.clone(), positions, velocities),
-            stable_dt_s: solver.stable_time_step().dt_s,
-            bulk_dt_s: solver.stable_time_step().dt_s,
+            stable_dt_s: stable,
+            bulk_dt_s: stable,
+            substep_dt_s: stable,
             solver,
             switch: law.as_ref().map(WettingSwitch::new),
             law,
@@ -283,8 +295,8 @@ impl LiquidParticipant {
     /// One coupling step `dt` against `partner` (module docs): the loads at
     /// the step's start, then bulk substeps with the wall's linear model
     /// updated before each. Returns the number of substeps.
-    fn substeps(&mut self, dt: f64, partner: Option<&PreparedPartner>) -> Result<u32, LiquidError> {
-        let model = match partner {
+    fn take_step(&mut self, dt: f64, partner: Option<&PreparedPartner>) -> Result<u32, LiquidError> {
+        let mut model = match partner {
             Some(p) => {
                 self.apply_partner_loads(p)?;
                 self.wall_model(p)
@@ -292,7 +304,8 @@ impl LiquidParticipant {
             None => WallModel::none(),
         };
         let n = substeps(dt, 1.0 / (self.bulk_dt_s.powi(-2) + model.stable_dt_s.powi(-2)).sqrt());
-        self.solver.set_dt(dt / n as f64);
+        self.substep_dt_s = dt / n as f64;
+        self.solver.set_dt(self.substep_dt_s);
         for _ in 0..n {
             model.apply(&mut self.solver);
             self.solver.step()?;
@@ -316,20 +329,14 @@ impl LiquidParticipant {
     /// The LJ wall's linear model at the current positions, around the
     /// adhesion forces just applied (the solver's external forces): for each
     /// surface node a within the cutoff, with gap g and gap direction e, the
-    /// wall stiffness k = -A_a dp_c/dg (A_a the node's share of the surface
-    /// area; at no less than half the equilibrium gap, as the plate law
-    /// would give it over the node's share of the partner).
+    /// wall stiffness k = -|A_a . e| dp_c/dg (A_a = ∫ N_a n da the node's area
+    /// vector, so A_a . e its area facing the partner; dp_c/dg at no less than
+    /// half the equilibrium gap), as the plate law would give it over that area.
     fn wall_model(&self, partner: &PreparedPartner) -> WallModel {
         let law = *partner.law();
         let floor = 0.5 * equilibrium_gap_truncated(&law);
         let x = self.solver.positions();
-        let mut area = vec![0.0; x.len()];
-        for q in self.solver.surface_faces() {
-            let a = fem::surface::quad_area(&q.nodes.map(|n| x[n]));
-            for &n in &q.nodes {
-                area[n] += 0.25 * a;
-            }
-        }
+        let area = fem::surface::nodal_area_vectors(x, self.solver.surface_faces());
         let (mass, f) = (self.solver.masses(), self.solver.external_forces());
         let nodes: Vec<WallNode> = self
             .surface
@@ -337,7 +344,7 @@ impl LiquidParticipant {
             .iter()
             .filter_map(|&n| {
                 let (g, e) = partner.gap(x[n])?;
-                let k = -area[n] * plate_gap_stiffness_truncated(&law, g.max(floor));
+                let k = -area[n].dot(&e).abs() * plate_gap_stiffness_truncated(&law, g.max(floor));
                 (k != 0.0).then_some(WallNode {
                     node: n,
                     direction: e,
@@ -352,7 +359,7 @@ impl LiquidParticipant {
             .filter(|w| w.stiffness > 0.0)
             .map(|w| 2.0 * (mass[w.node] / w.stiffness).sqrt())
             .fold(f64::INFINITY, f64::min);
-        WallModel { nodes, stable_dt_s }
+        WallModel::new(nodes, stable_dt_s)
     }
 
     /// The solid's plane near the wetted faces (or near the whole drop
@@ -426,14 +433,14 @@ impl Participant for LiquidParticipant {
             None => SurfaceQuadrature::uniform(self.solver.surface_faces().len()),
         };
         let r = match &pool {
-            Some(p) => p.install(|| self.substeps(dt, prepared.as_ref())),
-            None => self.substeps(dt, prepared.as_ref()),
+            Some(p) => p.install(|| self.take_step(dt, prepared.as_ref())),
+            None => self.take_step(dt, prepared.as_ref()),
         };
         self.pool = pool;
         self.partner = prepared;
         let n = r.map_err(participant_error)?;
-        // The wetting of the final positions: what the energy of this state
-        // and its observables use (the next substep computes the same again).
+        // The wetting of the final positions against this step's partner:
+        // what the energy of this state and its observables use.
         if let (Some(p), Some(switch)) = (&self.partner, &self.switch) {
             let wetting = self.face_wetting(p, switch);
             self.solver.set_face_wetting(&wetting).map_err(participant_error)?;
@@ -444,14 +451,18 @@ impl Participant for LiquidParticipant {
     }
 
     fn save_checkpoint(&mut self) {
-        self.checkpoint = Some((self.solver.checkpoint(), self.state.clone(), [self.stable_dt_s, self.bulk_dt_s]));
+        self.checkpoint = Some((
+            self.solver.checkpoint(),
+            self.state.clone(),
+            [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s],
+        ));
     }
 
     fn restore_checkpoint(&mut self) {
         let (s, i, dt) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
         self.solver.restore(s.clone()).expect("checkpoint of this solver");
         self.state.assign(i);
-        [self.stable_dt_s, self.bulk_dt_s] = *dt;
+        [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s] = *dt;
     }
 
     fn observables(&self) -> Observables {
@@ -490,6 +501,7 @@ impl Participant for LiquidParticipant {
         let zmin = self.state.positions.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
         o.insert("lowest_z_m".into(), zmin);
         o.insert("stable_dt_s".into(), self.stable_dt_s);
+        o.insert("substep_dt_s".into(), self.substep_dt_s);
         if let Some((p0, e)) = self.plane() {
             let m = measure(x, faces, &self.edges, self.solver.face_wetting(), p0, e);
             o.insert("contact_angle_deg".into(), m.contact_angle_deg);

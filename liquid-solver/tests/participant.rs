@@ -222,16 +222,15 @@ fn energy_is_conserved_without_viscosity() {
 /// Largest |E - E0| / |E0| over 3 ps with 20 fs coupling steps: the
 /// adhesion integral is taken once per coupling step and the bulk substeps
 /// see the LJ wall through its linear model, which misses how the force
-/// changes along the surface within the step. Measured 1.33e-2 (6.0e-3 at
-/// 10 fs, 2.07e-3 at 4 fs, the 2 fs figure above); evaluating the integral
-/// at every substep gave 3.8e-3 at 20 fs, for several times the cost.
+/// changes along the surface within the step. Measured 1.05e-2 (2.1e-3 at
+/// 2 fs, the figure above); evaluating the integral at every substep gave
+/// 3.8e-3 at 20 fs, for several times the cost.
 const LONG_STEP_DRIFT: f64 = 2e-2;
 
 /// The same drop with 20 fs coupling steps: the total holds to
 /// [`LONG_STEP_DRIFT`]. (Freezing the wall force over the step instead, with
-/// no linear model, drifts less here, 4.6e-3, but is then stable only below
-/// the wall's own limit, about 40 fs on the spreading scene: the model buys
-/// the longer steps.)
+/// no linear model, drifts less here, 4.6e-3, but fails at longer steps:
+/// [`long_coupling_steps_follow_short_ones`].)
 #[test]
 fn energy_is_conserved_over_long_coupling_steps() {
     let plan = wetting_plan(50.0, 1e-7);
@@ -241,6 +240,41 @@ fn energy_is_conserved_over_long_coupling_steps() {
     println!("3 ps, 20 fs coupling steps: largest |E - E0| / |E0| = {drift:.3e}, wetted area {wetted:.3e} m^2");
     assert!(wetted > 1e-18, "the drop wets the plate: {wetted:e} m^2");
     assert!(drift < LONG_STEP_DRIFT, "energy drift {drift:e}");
+}
+
+/// Runs the viscous drop of [`wetting_plan`] against the plate for `t_end`
+/// in coupling steps of `dt`: (wetted area, m², centre-of-mass height, m,
+/// at the end, and the largest bulk substep taken, s).
+fn fall(t_end: f64, dt: f64) -> (f64, f64, f64) {
+    let mut p = LiquidParticipant::from_plan(&wetting_plan(50.0, 0.6e-3)).unwrap();
+    let plate = plate();
+    let mut substep: f64 = 0.0;
+    for _ in 0..(t_end / dt).round() as usize {
+        p.advance(dt, &plate).unwrap();
+        substep = substep.max(p.observables()["substep_dt_s"]);
+    }
+    let o = p.observables();
+    (o["wetted_area_m2"], p.solver().centre_of_mass().z, substep)
+}
+
+/// Coupling steps of 200 fs (the liquid takes three bulk substeps in each)
+/// follow the 5 fs run of the drop falling onto the plate and wetting it:
+/// wetted area and centre-of-mass height after 4 ps within 3 % and 1e-3
+/// (measured +2.05 % and +7.1e-5; the area is +2.1 % at 40 and 100 fs too:
+/// the wetting is frozen over a coupling step, and the area counts whole
+/// faces). Freezing the wall force over the coupling step instead of its
+/// linear model fails both: the drop bounces, wetted area -67 %, height
+/// +8.3e-3 (at 100 fs: -7.4 % and +4.3e-4).
+#[test]
+fn long_coupling_steps_follow_short_ones() {
+    let (area_ref, z_ref, _) = fall(4e-12, 5e-15);
+    let (area, z, substep) = fall(4e-12, 2e-13);
+    let (da, dz) = ((area - area_ref) / area_ref, (z - z_ref) / z_ref);
+    println!("4 ps: wetted area {area:.4e} m^2 against {area_ref:.4e} ({da:+.2e}), centre height {z:.5e} m against {z_ref:.5e} ({dz:+.2e}); largest substep {substep:.3e} s");
+    assert!(area_ref > 1e-18, "the drop wets the plate: {area_ref:e} m^2");
+    assert!(substep < 1e-13, "the liquid substeps: {substep:e} s");
+    assert!(da.abs() < 3e-2, "wetted area {da:e}");
+    assert!(dz.abs() < 1e-3, "centre-of-mass height {dz:e}");
 }
 
 /// With viscosity the total falls, and never climbs back by more than the

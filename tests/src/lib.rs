@@ -218,3 +218,14 @@ pub fn counts(msgs: &[Msg]) -> BTreeMap<String, usize> {
 pub fn fake_scene() -> PathBuf {
     repo().join("scenes/coupling-fake.toml")
 }
+
+/// The columns of a run's `observables.csv` (header names) and its rows.
+pub fn observables_csv(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("observables.csv")).expect("observables.csv");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().expect("header").split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().expect("a number")).collect())
+        .collect();
+    (header, rows)
+}

@@ -58,14 +58,14 @@ fn identity(binary: &str) -> String {
 fn solver_binaries_of_another_build_are_refused_before_the_run() {
     let ours = identity("liquid-solver");
     assert_eq!(ours, identity("solid-solver"), "the solvers of one build share its identity");
-    assert!(ours.starts_with("mmcl ") && ours.contains(" contract "), "{ours}");
+    assert!(ours.starts_with("mmcl ") && ours.contains(" sources "), "{ours}");
     let root = scratch("solver-versions");
     let cases: [(&str, &str, u32, &[&str]); 4] = [
         (
             "another identity",
-            "if [ \"$1\" = identity ]; then echo 'mmcl 0.0.1 contract 0123456789abcdef'; exit 0; fi\necho 'liquid-solver 0.0.1'",
+            "if [ \"$1\" = identity ]; then echo 'mmcl 0.0.1 sources 0123456789abcdef'; exit 0; fi\necho 'liquid-solver 0.0.1'",
             0o755,
-            &["mmcl 0.0.1 contract 0123456789abcdef"],
+            &["mmcl 0.0.1 sources 0123456789abcdef"],
         ),
         (
             "no handshake",

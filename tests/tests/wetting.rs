@@ -4,19 +4,7 @@
 //! summary.json reports the largest imbalance it saw, and the contact
 //! measures of its last step.
 
-use std::path::Path;
 use tests::*;
-
-/// Columns of a run's observables.csv, by name.
-fn observables(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(out.join("observables.csv")).expect("observables.csv");
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().expect("header").split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|c| c.parse().expect("a number")).collect())
-        .collect();
-    (header, rows)
-}
 
 fn column(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
@@ -29,7 +17,8 @@ fn column(header: &[String], name: &str) -> usize {
 /// Gauss points on the bilinear faces, it was 2.5e-2 and more); 1e-12 for
 /// the wetting forces, which both sides compute from the same closest
 /// points. At the scene's automatic step (60 fs) isolated recorded steps
-/// reach 1e-2 to 2.4e-2 (see the README): not yet explained, so not held here.
+/// reach 1e-2 to 2.4e-2, where the target-side refinement stops too early
+/// at its tolerance 1e-3 (see the README), so that step is not held here.
 #[test]
 fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
     let d = scratch("wetting-balance");
@@ -51,7 +40,7 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (h, rows) = observables(&out);
+    let (h, rows) = observables_csv(&out);
     let c = |n: &str| column(&h, n);
     let mut worst: f64 = 0.0;
     let mut worst_wetting: f64 = 0.0;
