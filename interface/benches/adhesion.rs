@@ -13,7 +13,7 @@
 //! minute. `ADHESION_BENCH_TARGETS=N` changes the number of target points.
 
 use fem::Vec3;
-use interface::adhesion::{tractions_with, LjParams, Options, Partner, PartnerMesh, Search, Target};
+use interface::adhesion::{max_attractive_traction, tractions_with, LjParams, Options, Partner, PartnerMesh, Search, Target};
 use std::time::Instant;
 
 const NM: f64 = 1e-9;
@@ -148,4 +148,49 @@ fn main() {
         t_nocut / t_cell
     );
     println!("cell list and all-pairs search bitwise identical: {same}");
+
+    // What the solvers evaluate: the energy density u = -tr(sigma) (the
+    // traction -u n), batched with A0's edge integrals in closed form,
+    // against the trace of the Gauss-graded stress (how it was evaluated
+    // before), on the paper-size patch flat (one polygon per face) and
+    // warped by +-5 pm (four fan triangles per face, as the deformed copper).
+    println!();
+    println!("energy density u = -tr(sigma) (what the solvers apply), {count} targets, 1 thread");
+    println!(
+        "{:>22} {:>16} {:>16} {:>10} {:>14}",
+        "partner", "batched us/tgt", "graded us/tgt", "speed-up", "max rel diff"
+    );
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("rayon pool");
+    for (name, warp) in [("flat, 1024 faces", 0.0), ("warped 5 pm, 1024", 5e-12)] {
+        let (mut pos, faces) = flat_partner(32, e);
+        for (k, p) in pos.iter_mut().enumerate() {
+            p.z = warp * (((k * 7919) % 13) as f64 / 6.0 - 1.0);
+        }
+        let mesh = PartnerMesh::new(&law, &pos, &faces).expect("mesh");
+        let (mut best_batch, mut best_graded) = (f64::INFINITY, f64::INFINITY);
+        let (mut batch, mut graded) = (Vec::new(), Vec::new());
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            batch = pool.install(|| mesh.energy_densities(&tg));
+            best_batch = best_batch.min(t0.elapsed().as_secs_f64());
+            let t0 = Instant::now();
+            graded = pool.install(|| tg.iter().map(|t| -mesh.stress(t.x).trace()).collect::<Vec<f64>>());
+            best_graded = best_graded.min(t0.elapsed().as_secs_f64());
+        }
+        let scale = max_attractive_traction(&law);
+        let diff = batch
+            .iter()
+            .zip(&graded)
+            .map(|(a, b)| (a - b).abs() / scale.max(b.abs()))
+            .fold(0.0, f64::max);
+        let per = |t: f64| t / tg.len() as f64 * 1e6;
+        println!(
+            "{:>22} {:>16.2} {:>16.2} {:>10.2} {:>14.1e}",
+            name,
+            per(best_batch),
+            per(best_graded),
+            best_graded / best_batch,
+            diff
+        );
+    }
 }

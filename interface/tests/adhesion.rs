@@ -862,3 +862,121 @@ fn triangles_as_degenerate_quads() {
         assert!((a[k] - b[k]).abs() < 1e-10 * p_max(), "{a:?} vs {b:?}");
     }
 }
+
+/// The energy density u = -tr(sigma) the solvers apply (edge integrals of
+/// A0 in closed form) against the trace of the stress from the graded Gauss
+/// rule at tolerance 1e-14, on flat quads (one polygon each), a warped
+/// sphere mesh (fan triangles) and a tilted patch whose plane passes close
+/// to the targets (the C = 0 branch with |d| > |h|), and against the plate
+/// closed form above a flat patch larger than the cutoff.
+#[test]
+fn energy_density_closed_form_matches_quadrature() {
+    let law = law();
+    let exact = Options {
+        tolerance: 1e-14,
+        ..Options::default()
+    };
+    let e = 0.8 * NM;
+    let flat = flat_patch(4.0 * NM, e);
+    let sphere = cube_sphere([0.0, 0.0, -4.0 * NM], 4.0 * NM, 6);
+    let mut tilted = (vec![], vec![]);
+    grid(
+        &mut tilted,
+        [-2.0 * NM, -2.0 * NM, 0.0],
+        [4.0 * NM, 0.0, 1.5 * NM],
+        [0.0, 4.0 * NM, 0.0],
+        5,
+        5,
+    );
+    let mut worst: f64 = 0.0;
+    let mut points = 0;
+    for (name, mesh) in [("flat", &flat), ("sphere", &sphere), ("tilted", &tilted)] {
+        let pos = v3s(&mesh.0);
+        let closed = PartnerMesh::new(&law, &pos, &mesh.1).expect("mesh");
+        let graded = PartnerMesh::with_options(&law, &pos, &mesh.1, &exact).expect("mesh");
+        let mut mesh_worst: f64 = 0.0;
+        for gap in [0.12, 0.19, 0.3, 0.6, 1.0, 1.45] {
+            for k in 0..=24 {
+                // Across a face, over a node and an edge, and beyond the patch's edge.
+                let (x, y) = (k as f64 * 0.21 * NM - 2.3 * NM, 0.37 * NM * (k % 5) as f64 - 0.6 * NM);
+                let top = match name {
+                    "sphere" => {
+                        let r = (x * x + y * y).min(9.0 * NM * NM);
+                        (16.0 * NM * NM - r).sqrt() - 4.0 * NM
+                    }
+                    "tilted" => 1.5 / 4.0 * (x + 2.0 * NM),
+                    _ => 0.0,
+                };
+                let p = v3([x, y, top + gap * NM]);
+                let a = closed.energy_density(p);
+                let b = -graded.stress(p).trace();
+                mesh_worst = mesh_worst.max((a - b).abs() / p_max().max(b.abs()));
+                points += 1;
+            }
+        }
+        println!("{name}: max |u_closed - u_graded| = {mesh_worst:.2e} of max(|u|, p_max)");
+        worst = worst.max(mesh_worst);
+    }
+    // Both are the same integral (measured: 2.0e-13, 4.4e-13, 2.3e-13).
+    // Bar 1e-11 (round-off; a wrong power or coefficient is off by percents).
+    assert!(points > 400 && worst < 1e-11, "closed form off the quadrature by {worst:.2e}");
+    // Above a flat patch wider than the cutoff the energy density is the
+    // plate's: u = -tr(sigma) = -sigma_zz.
+    let pos = v3s(&flat.0);
+    let mesh = PartnerMesh::new(&law, &pos, &flat.1).expect("mesh");
+    for gap in [0.15, 0.19, 0.4, 1.0] {
+        let u = mesh.energy_density(v3([0.11 * NM, -0.07 * NM, gap * NM]));
+        let want = -plate_stress_zz_truncated(&law, gap * NM);
+        assert!((u - want).abs() < 1e-11 * p_max(), "gap {gap} nm: u {u} against the plate's {want}");
+    }
+}
+
+/// The batched energy densities (one neighbour search per chunk of
+/// consecutive targets) are bitwise the per-point ones, for the cell list
+/// and for all pairs, on one and on two threads, with targets scattered so
+/// that chunks are wide and some lie beyond the cutoff; and the closest
+/// point found through the cell list is all pairs' one.
+#[test]
+fn batched_energy_densities_equal_per_point() -> Result<(), Box<dyn std::error::Error>> {
+    let law = law();
+    let mesh = cube_sphere([0.0; 3], 3.0 * NM, 10);
+    let mut tg = targets_around_sphere(3.0 * NM, 400);
+    // Every seventh target jumps across the sphere: a chunk then spans it.
+    for (k, t) in tg.iter_mut().enumerate().filter(|(k, _)| k % 7 == 0) {
+        t.x = -t.x * (1.0 + 0.01 * (k % 5) as f64);
+    }
+    let pos = v3s(&mesh.0);
+    // The closest point visits the cell list's faces unsorted: the same
+    // answer (face, weights, gap) as all pairs in ascending order.
+    let cells = PartnerMesh::new(&law, &pos, &mesh.1)?;
+    let all = PartnerMesh::with_options(
+        &law,
+        &pos,
+        &mesh.1,
+        &Options {
+            search: Search::AllPairs,
+            ..Options::default()
+        },
+    )?;
+    let found = tg.iter().filter(|t| cells.closest(t.x).is_some()).count();
+    assert!(found > 100 && tg.iter().all(|t| cells.closest(t.x) == all.closest(t.x)));
+    for search in [Search::CellList, Search::AllPairs] {
+        let m = PartnerMesh::with_options(
+            &law,
+            &pos,
+            &mesh.1,
+            &Options {
+                search,
+                ..Options::default()
+            },
+        )?;
+        let single: Vec<u64> = tg.iter().map(|t| m.energy_density(t.x).to_bits()).collect();
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+            let batch: Vec<u64> = pool.install(|| m.energy_densities(&tg)).iter().map(|u| u.to_bits()).collect();
+            assert_eq!(batch, single, "{search:?}, {threads} threads");
+        }
+        assert!(single.iter().any(|&u| f64::from_bits(u) != 0.0) && single.iter().any(|&u| f64::from_bits(u) == 0.0));
+    }
+    Ok(())
+}

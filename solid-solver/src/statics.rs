@@ -5,7 +5,10 @@
 //!   `elastic::element_tangent`) and the membrane tangent by central
 //!   differences of its exact forces. Follower tractions enter the residual
 //!   exactly; their (small) load stiffness is left out of the tangent, which
-//!   costs iterations, not accuracy.
+//!   costs iterations, not accuracy. By default it refuses an equilibrium
+//!   that is unstable (a negative pivot in the last step's LDL^T factors):
+//!   the substrate's static start then fails with what to change instead
+//!   of a slab that buckles during the run.
 //! * [`tangent_inertia`]: the numbers of negative, zero and positive
 //!   eigenvalues of the reduced tangent stiffness (Sylvester's law of
 //!   inertia on its LDL^T factors). A state is stable when none is negative.
@@ -26,6 +29,12 @@ pub struct StaticOptions {
     pub relative_tolerance: f64,
     /// Maximum Newton iterations.
     pub max_iterations: usize,
+    /// Refuse an equilibrium whose tangent stiffness has a negative
+    /// eigenvalue (an unstable one: a Gurtin–Murdoch surface stress too
+    /// compressive for the bulk on this mesh), read from the inertia of the
+    /// last Newton step's factors at no extra cost. On by default; studies
+    /// of the instability itself turn it off.
+    pub require_stable: bool,
 }
 
 impl Default for StaticOptions {
@@ -33,6 +42,7 @@ impl Default for StaticOptions {
         Self {
             relative_tolerance: 1e-10,
             max_iterations: 30,
+            require_stable: true,
         }
     }
 }
@@ -307,6 +317,9 @@ pub fn solve_static(sub: &mut ElasticSubstrate, opts: StaticOptions) -> Result<S
     sub.set_static_positions(x)?;
     let mut scale = 0.0_f64;
     let mut previous = f64::INFINITY;
+    // Inertia of the last factored tangent (one Newton increment from the
+    // equilibrium found).
+    let mut inertia = None;
     for it in 0..=opts.max_iterations {
         let r = sub.residual();
         let res = r.iter().map(|v| v.norm_squared()).sum::<f64>().sqrt();
@@ -316,6 +329,21 @@ pub fn solve_static(sub: &mut ElasticSubstrate, opts: StaticOptions) -> Result<S
         // Converged, or stalled at the round-off floor of the absolute
         // positions (eps |x| / h in the strain) far below the loads.
         if res <= opts.relative_tolerance * scale || (res < 1e-6 * scale && res > 0.5 * previous) {
+            if opts.require_stable {
+                let inertia = match inertia {
+                    Some(i) => i,
+                    None => tangent_inertia(sub)?,
+                };
+                if inertia.negative > 0 {
+                    return Err(SolidError::Static(format!(
+                        "the substrate's equilibrium under its surface stress is unstable: its tangent stiffness has {} negative \
+                         eigenvalue(s) (a Gurtin-Murdoch instability: the surface stress is too compressive for the bulk at this \
+                         mesh size); raise substrate.youngs_modulus_pa, make substrate.mu_s_n_per_m less negative, or use coarser \
+                         substrate.divisions",
+                        inertia.negative
+                    )));
+                }
+            }
             return Ok(StaticReport {
                 iterations: it,
                 residual_n: res,
@@ -336,6 +364,7 @@ pub fn solve_static(sub: &mut ElasticSubstrate, opts: StaticOptions) -> Result<S
                 "singular tangent stiffness (a rigid-body mode is not constrained?)".into(),
             ));
         }
+        inertia = Some(k.inertia(1e-13));
         let mut b = vec![0.0; d.n];
         for i in 0..n_nodes {
             for (p, q) in d.basis[i].iter().enumerate() {

@@ -15,11 +15,19 @@ fn paper(youngs_pa: f64) -> ElasticSubstrate {
     ElasticSubstrate::new(mesh, ElasticConfig::new(mat, SurfaceParams::copper())).unwrap()
 }
 
+/// The static solve without its stability check: these tests count the
+/// negative modes themselves.
+const UNCHECKED: StaticOptions = StaticOptions {
+    relative_tolerance: 1e-10,
+    max_iterations: 30,
+    require_stable: false,
+};
+
 /// Negative eigenvalues of the tangent at the equilibrium under the surface
 /// stress (None when the equilibrium cannot be found).
 fn negative_modes(youngs_pa: f64) -> Option<usize> {
     let mut s = paper(youngs_pa);
-    solve_static(&mut s, StaticOptions::default()).ok()?;
+    solve_static(&mut s, UNCHECKED).ok()?;
     Some(tangent_inertia(&s).unwrap().negative)
 }
 
@@ -67,7 +75,7 @@ fn stability_threshold_of_the_copper_surface() {
 /// Returns (initial-scale, final) amplitudes, or None on an instability stop.
 fn perturbed_growth(youngs_pa: f64, steps: usize) -> Result<(f64, f64), String> {
     let mut s = paper(youngs_pa);
-    solve_static(&mut s, StaticOptions::default()).map_err(|e| e.to_string())?;
+    solve_static(&mut s, UNCHECKED).map_err(|e| e.to_string())?;
     let x_eq = s.positions().to_vec();
     let mut seed = 7u64;
     let mut rnd = || {
@@ -111,9 +119,9 @@ fn perturbations_stay_bounded_on_copper_and_grow_below_the_threshold() {
     }
 }
 
-/// Negative eigenvalues of a copper patch of cubic elements of size `h`
-/// (8 x 8 x 4 elements, fixed base, roller sides, copper surface on top).
-fn patch_negative_modes(h: f64) -> usize {
+/// A copper patch of cubic elements of size `h` (8 x 8 x 4 elements, fixed
+/// base, roller sides, copper surface on top).
+fn patch(h: f64) -> ElasticSubstrate {
     let mut m = fem::generators::box_mesh(8.0 * h, 8.0 * h, 4.0 * h, 8, 8, 4);
     let base = m.node_sets["zmin"].clone();
     m.node_sets.insert("base".into(), base);
@@ -121,9 +129,28 @@ fn patch_negative_modes(h: f64) -> usize {
     c.membrane_face_sets = vec!["zmax".into()];
     c.interface_face_set = "zmax".into();
     c.roller_face_sets = ["xmin", "xmax", "ymin", "ymax"].map(String::from).to_vec();
-    let mut s = ElasticSubstrate::new(m, c).unwrap();
-    solve_static(&mut s, StaticOptions::default()).unwrap();
+    ElasticSubstrate::new(m, c).unwrap()
+}
+
+/// Negative eigenvalues of [`patch`] at its equilibrium.
+fn patch_negative_modes(h: f64) -> usize {
+    let mut s = patch(h);
+    solve_static(&mut s, UNCHECKED).unwrap();
     tangent_inertia(&s).unwrap().negative
+}
+
+/// The static start (default options) refuses the unstable patch with a
+/// message that names what to change, and accepts the stable one.
+#[test]
+fn the_static_start_refuses_an_unstable_equilibrium() {
+    let nm = 1e-9;
+    assert!(solve_static(&mut patch(0.6 * nm), StaticOptions::default()).is_ok());
+    let err = solve_static(&mut patch(0.3 * nm), StaticOptions::default())
+        .unwrap_err()
+        .to_string();
+    for want in ["unstable", "negative", "substrate.youngs_modulus_pa", "substrate.mu_s_n_per_m"] {
+        assert!(err.contains(want), "{err}");
+    }
 }
 
 #[test]

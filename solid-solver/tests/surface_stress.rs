@@ -82,7 +82,7 @@ fn check_bending(p: SurfaceParams) -> (f64, f64) {
         &mut s,
         StaticOptions {
             relative_tolerance: 1e-11,
-            max_iterations: 30,
+            ..StaticOptions::default()
         },
     )
     .unwrap();

@@ -86,6 +86,13 @@ impl CellGrid {
     /// axis-aligned cube of half-width `radius` about `x` (a superset of the
     /// points within `radius`), sorted ascending.
     pub(crate) fn candidates(&self, x: V3, radius: f64, out: &mut Vec<u32>) {
+        self.candidates_unsorted(x, radius, out);
+        out.sort_unstable();
+    }
+
+    /// [`Self::candidates`] in cell order (for queries whose result does not
+    /// depend on the order in which they visit the points).
+    pub(crate) fn candidates_unsorted(&self, x: V3, radius: f64, out: &mut Vec<u32>) {
         out.clear();
         let mut lo = [0usize; 3];
         let mut hi = [0usize; 3];
@@ -105,6 +112,5 @@ impl CellGrid {
                 out.extend_from_slice(&self.ids[a..b]);
             }
         }
-        out.sort_unstable();
     }
 }

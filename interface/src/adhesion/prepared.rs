@@ -33,7 +33,6 @@ use super::surface::{rigid_stresses, Partner, PartnerMesh, Target};
 use super::{AdhesionError, LjParams, Tensor};
 use fem::surface::FaceNodes;
 use fem::{Refinement, SurfaceQuadrature, Vec3};
-use rayon::prelude::*;
 
 /// A partner surface ready for queries.
 #[derive(Clone, Debug)]
@@ -151,7 +150,7 @@ impl PreparedPartner {
     /// same for any thread count.
     pub fn tractions(&self, targets: &[Target]) -> Result<Vec<Vec3>, AdhesionError> {
         match self {
-            PreparedPartner::Mesh(mesh) => Ok(targets.par_iter().map(|t| t.n * -mesh.energy_density(t.x)).collect()),
+            PreparedPartner::Mesh(mesh) => Ok(mesh.energy_densities(targets).iter().zip(targets).map(|(u, t)| t.n * -u).collect()),
             _ => {
                 let stresses = self.rigid_stresses(targets.iter().map(|t| t.x))?;
                 Ok(stresses.iter().zip(targets).map(|(s, t)| t.n * s.trace()).collect())

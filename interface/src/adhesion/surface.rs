@@ -315,6 +315,12 @@ impl Face {
     }
 }
 
+thread_local! {
+    /// The candidate faces of [`PartnerMesh::closest`], kept per thread (it
+    /// runs for every quadrature point the target side tries).
+    static CLOSEST_BUF: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// The closest point of a partner surface to a point ([`PartnerMesh::closest`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClosestPoint {
@@ -484,7 +490,61 @@ impl PartnerMesh {
     /// The interaction energy density u = -tr(sigma) at a point, J/m^3
     /// (see [`super::PreparedPartner::tractions`]).
     pub fn energy_density(&self, x: Vec3) -> f64 {
-        -self.stress_reduced(x * self.inv_sigma).trace() * self.law.traction_scale()
+        let xr = x * self.inv_sigma;
+        let mut buf = Vec::new();
+        self.near_faces(xr, &mut buf);
+        -self.trace_reduced(xr, &buf) * self.law.traction_scale()
+    }
+
+    /// [`Self::energy_density`] at each target's point, J/m^3, in target
+    /// order, bitwise the same numbers. Consecutive targets (a face's
+    /// quadrature points lie together) share one neighbour search: a chunk of
+    /// them looks up the faces that can reach the ball holding it once, and
+    /// each target then keeps those within its own cutoff, in the same
+    /// ascending order. Chunks run in parallel and are gathered in order.
+    pub fn energy_densities(&self, targets: &[Target]) -> Vec<f64> {
+        /// Targets per shared search: a piece's points and its neighbours'.
+        const CHUNK: usize = 24;
+        let scale = self.law.traction_scale();
+        targets
+            .par_chunks(CHUNK)
+            .flat_map_iter(|chunk| {
+                let xr: Vec<Vec3> = chunk.iter().map(|t| t.x * self.inv_sigma).collect();
+                let centre = xr.iter().sum::<Vec3>() / xr.len() as f64;
+                let radius = xr.iter().map(|x| (x - centre).norm()).fold(0.0, f64::max);
+                let mut near = Vec::new();
+                let mut shared = Vec::new();
+                let shared_ok = centre.iter().all(|v| v.is_finite()) && radius.is_finite();
+                if shared_ok {
+                    // Margin (units of sigma) so round-off cannot drop a face a target keeps.
+                    let reach = self.rc + radius + 1e-9;
+                    match &self.grid {
+                        Some(grid) => grid.candidates(centre, reach + self.max_radius, &mut shared),
+                        None => shared.extend(0..self.faces.len() as u32),
+                    }
+                    shared.retain(|&i| {
+                        let f = &self.faces[i as usize];
+                        let r = reach + f.radius;
+                        (centre - f.centre).norm_squared() < r * r
+                    });
+                }
+                xr.into_iter()
+                    .map(|x| {
+                        if shared_ok {
+                            near.clear();
+                            near.extend(shared.iter().copied().filter(|&i| {
+                                let f = &self.faces[i as usize];
+                                let r = self.rc + f.radius;
+                                (x - f.centre).norm_squared() < r * r
+                            }));
+                        } else {
+                            self.near_faces(x, &mut near);
+                        }
+                        -self.trace_reduced(x, &near) * scale
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
     }
 
     /// The adhesive stress tensor (2.15) at a point, Pa.
@@ -510,12 +570,27 @@ impl PartnerMesh {
     /// point by Σ_a weights_a u_a, so the gap changes by -direction · that.
     pub fn closest(&self, x: Vec3) -> Option<ClosestPoint> {
         let xr = x * self.inv_sigma;
-        let mut buf = Vec::new();
-        self.near_faces(xr, &mut buf);
+        CLOSEST_BUF.with_borrow_mut(|buf| self.closest_reduced(xr, buf))
+    }
+
+    fn closest_reduced(&self, xr: Vec3, buf: &mut Vec<u32>) -> Option<ClosestPoint> {
+        // The faces in any order: among equally near faces the lowest index
+        // wins, as if they were visited in ascending order (no sort needed).
+        match &self.grid {
+            Some(grid) => grid.candidates_unsorted(xr, self.rc + self.max_radius, buf),
+            None => {
+                buf.clear();
+                buf.extend(0..self.faces.len() as u32);
+            }
+        }
         // (distance, closest point, normal of the polygon it lies on, face), reduced.
         let mut best: Option<(f64, Vec3, Vec3, u32)> = None;
-        for &fi in &buf {
+        for &fi in buf.iter() {
             let face = &self.faces[fi as usize];
+            let r = self.rc + face.radius;
+            if (xr - face.centre).norm_squared() >= r * r {
+                continue;
+            }
             // No point of a face is nearer than its bounding sphere: a face
             // that cannot beat the best so far is skipped (the margin, in
             // units of sigma, keeps round-off from changing the result).
@@ -524,7 +599,7 @@ impl PartnerMesh {
             }
             let mut offer = |p: Vec3, n: Vec3, edges: &[Edge]| {
                 let (d, y) = closest_on_polygon(p, n, edges, xr);
-                if best.is_none_or(|b| d < b.0) {
+                if best.is_none_or(|b| d < b.0 || (d == b.0 && fi < b.3)) {
                     best = Some((d, y, n, fi));
                 }
             };
@@ -614,6 +689,23 @@ impl PartnerMesh {
         }
     }
 
+    /// tr(sigma) at `x` (reduced) from the faces `near` (ascending).
+    fn trace_reduced(&self, x: Vec3, near: &[u32]) -> f64 {
+        let mut acc = 0.0;
+        for &fi in near {
+            let face = &self.faces[fi as usize];
+            match &face.quad {
+                Some(q) => acc += self.polygon_trace(q.p, q.n, &q.edges, x),
+                None => {
+                    for tri in &face.tris[..face.n_tris] {
+                        acc += self.polygon_trace(tri.p, tri.n, &tri.edges, x);
+                    }
+                }
+            }
+        }
+        acc
+    }
+
     fn stress_reduced(&self, x: Vec3) -> Tensor {
         let mut buf = Vec::new();
         self.near_faces(x, &mut buf);
@@ -636,6 +728,39 @@ impl PartnerMesh {
     /// a planar quad, at most 4 edges; reduced units) through the point `p`
     /// with unit normal `n`.
     fn add_polygon(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3, acc: &mut Tensor) {
+        let Some(f) = self.frame(p, n, edges, x) else {
+            return;
+        };
+        let mut a0 = 0.0;
+        let mut a1 = Vec3::zeros();
+        for (e, edge) in edges.iter().enumerate() {
+            let (ig, iq) = self.edge_integrals(f.ta[e], f.ta[e] + edge.len, f.d[e], f.h, f.smooth_base);
+            a0 += f.d[e] * iq;
+            a1 -= edge.nu * ig;
+        }
+        // sigma += n (x) (A1 - h n A0)
+        let v = a1 - n * (f.h * a0);
+        *acc += n * v.transpose();
+    }
+
+    /// The trace of one flat convex polygon's n (x) (A1 - h n A0), that is
+    /// -h A0 (A1 lies in the polygon's plane), reduced units: all the
+    /// energy density needs, with A0's edge integrals in closed form
+    /// ([`Self::edge_q`]).
+    fn polygon_trace(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3) -> f64 {
+        let Some(f) = self.frame(p, n, edges, x) else {
+            return 0.0;
+        };
+        let mut a0 = 0.0;
+        for (e, edge) in edges.iter().enumerate() {
+            a0 += f.d[e] * self.edge_q(f.ta[e], f.ta[e] + edge.len, f.d[e], f.h, f.smooth_base);
+        }
+        -f.h * a0
+    }
+
+    /// Where the target `x` stands against one flat polygon (reduced):
+    /// `None` when the polygon lies wholly beyond the cutoff.
+    fn frame(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3) -> Option<Frame> {
         let h = (x - p).dot(&n);
         // Per edge: signed distance of the foot from the edge line (> 0 inside)
         // and the foot's coordinate along the edge.
@@ -648,7 +773,7 @@ impl PartnerMesh {
             ta[e] = r.dot(&edge.u);
             inside &= d[e] >= 0.0;
         }
-        // In-plane distance of the foot from the triangle.
+        // In-plane distance of the foot from the polygon.
         let delta = if inside {
             0.0
         } else {
@@ -668,19 +793,94 @@ impl PartnerMesh {
         };
         // Wholly beyond the cutoff: psi_c vanishes on all of it.
         if delta * delta + h * h >= self.rc * self.rc {
-            return;
+            return None;
         }
-        let smooth_base = delta < h.abs();
-        let mut a0 = 0.0;
-        let mut a1 = Vec3::zeros();
-        for (e, edge) in edges.iter().enumerate() {
-            let (ig, iq) = self.edge_integrals(ta[e], ta[e] + edge.len, d[e], h, smooth_base);
-            a0 += d[e] * iq;
-            a1 -= edge.nu * ig;
+        Some(Frame {
+            h,
+            d,
+            ta,
+            smooth_base: delta < h.abs(),
+        })
+    }
+
+    /// \int Q(rho)/rho^2 dt over t in [t0, t1] (the A0 part of
+    /// [`Self::edge_integrals`], the same integral), in closed form: with
+    /// s^2 = t^2 + D^2, D^2 = d^2 + h^2 and G = s^-10/90 - s^-4/6,
+    ///
+    /// (h^-2k - s^-2k) / rho^2 = sum_{j<k} h^-2(j+1) s^-2(k-j),
+    ///
+    /// so the smooth base C = G(|h|) integrates to
+    /// P_5 / 90 - P_2 / 6 with P_k = sum_{j<k} h^-2(j+1) J_{k-j} and
+    /// J_m = \int s^-2m dt (a recurrence from an arctangent). Every term is
+    /// positive: no cancellation. For C = 0, -G_c(s) / rho^2 =
+    /// -(h^-10 L - P_5) / 90 + (h^-4 L - P_2) / 6 + G(r_c) L with
+    /// L = \int dt / rho^2; its terms cancel by up to (D / h)^10, so it is
+    /// used only where |d| <= 2 |h| (at most 5^5 times round-off). The graded
+    /// Gauss rule takes the rest, and the pieces that start beyond 2 D (see
+    /// the comment in the body).
+    fn edge_q(&self, t0: f64, t1: f64, d: f64, h: f64, smooth_base: bool) -> f64 {
+        if d == 0.0 {
+            // Multiplied by d = 0: the edge's line passes through the foot.
+            return 0.0;
         }
-        // sigma += n (x) (A1 - h n A0)
-        let v = a1 - n * (h * a0);
-        *acc += n * v.transpose();
+        let d2 = d * d;
+        let h2 = h * h;
+        let big_d2 = d2 + h2;
+        let g_h = if smooth_base && h2 < self.rc * self.rc {
+            g_reduced_inv2(1.0 / h2) - self.g_rc
+        } else {
+            0.0
+        };
+        let tc = if self.rc.is_finite() {
+            (self.rc * self.rc - big_d2).max(0.0).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let mut iq = 0.0;
+        // Beyond the cutoff only Q = G_c(|h|) remains (as in edge_integrals).
+        if g_h != 0.0 {
+            let outside = |a: f64, b: f64| if b > a { (b / d).atan() - (a / d).atan() } else { 0.0 };
+            let w = outside(t0, t1.min(-tc)) + outside(t0.max(tc), t1);
+            iq += g_h * w / d;
+        }
+        let (lo, hi) = (t0.max(-tc), t1.min(tc));
+        if hi.is_nan() || lo.is_nan() || hi <= lo {
+            return iq;
+        }
+        let exact_base = smooth_base || d.abs() <= 2.0 * h.abs();
+        let big_d = big_d2.sqrt();
+        let pole = if smooth_base { big_d } else { d.abs() };
+        let mut piece = |a: f64, b: f64| {
+            // 0 <= a < b: the integrands depend on t^2 only. The recurrence
+            // for J_m cancels by (a / D)^2 per order on a piece that starts
+            // far from the foot's projection: such pieces (smooth there) go
+            // to the Gauss rule.
+            iq += if exact_base && a <= 2.0 * big_d {
+                let j = power_integrals(a, b, big_d2);
+                let hi2 = 1.0 / h2;
+                let (h2p, h4p, h6p, h8p, h10p) = (hi2, hi2 * hi2, hi2 * hi2 * hi2, hi2 * hi2 * hi2 * hi2, hi2 * hi2 * hi2 * hi2 * hi2);
+                let p5 = h2p * j[4] + h4p * j[3] + h6p * j[2] + h8p * j[1] + h10p * j[0];
+                let p2 = h2p * j[1] + h4p * j[0];
+                if smooth_base {
+                    p5 / 90.0 - p2 / 6.0
+                } else {
+                    let ad = d.abs();
+                    let l = ((b - a) * ad).atan2(d2 + a * b) / ad;
+                    -(h10p * l - p5) / 90.0 + (h4p * l - p2) / 6.0 + self.g_rc * l
+                }
+            } else {
+                self.graded(a, b, pole, d2, h2, g_h, smooth_base, true).1
+            };
+        };
+        if lo < 0.0 && hi > 0.0 {
+            piece(0.0, -lo);
+            piece(0.0, hi);
+        } else if hi <= 0.0 {
+            piece(-hi, -lo);
+        } else {
+            piece(lo, hi);
+        }
+        iq
     }
 
     /// The edge integrals \int G_c(s) dt and \int Q(rho)/rho^2 dt over
@@ -777,6 +977,39 @@ impl PartnerMesh {
         }
         (ig, iq)
     }
+}
+
+/// Where a target stands against one flat polygon, reduced lengths.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    /// Signed height of the target above the polygon's plane.
+    h: f64,
+    /// Per edge: signed in-plane distance of the foot from the edge line (> 0 inside).
+    d: [f64; 4],
+    /// Per edge: the foot's coordinate along the edge, measured from its start.
+    ta: [f64; 4],
+    /// C = G_c(|h|) (foot within |h| of the polygon), else C = 0.
+    smooth_base: bool,
+}
+
+/// J_m = \int_a^b (t^2 + D^2)^-m dt for m = 1..=5 (0 <= a <= b, `dd` = D^2 > 0):
+/// J_1 = (atan(b / D) - atan(a / D)) / D, taken as one arctangent, and
+/// J_{m+1} = [t / (t^2 + D^2)^m]_a^b / (2 m D^2) + (2m - 1) / (2 m D^2) J_m.
+#[inline]
+fn power_integrals(a: f64, b: f64, dd: f64) -> [f64; 5] {
+    let big_d = dd.sqrt();
+    let mut j = [0.0; 5];
+    j[0] = ((b - a) * big_d).atan2(dd + a * b) / big_d;
+    let (ia, ib) = (1.0 / (a * a + dd), 1.0 / (b * b + dd));
+    let (mut pa, mut pb) = (a * ia, b * ib);
+    let inv_dd = 1.0 / dd;
+    for m in 1..5 {
+        let mf = m as f64;
+        j[m] = ((pb - pa) + (2.0 * mf - 1.0) * j[m - 1]) * (inv_dd / (2.0 * mf));
+        pa *= ia;
+        pb *= ib;
+    }
+    j
 }
 
 /// The distance from `x` to the flat convex polygon through `p` with unit
