@@ -490,6 +490,9 @@ fn step_loop(
         }
         let (csv, names) = obs_csv.as_mut().expect("created above");
         let t = coupling.state(Role::Liquid).time.max(coupling.state(Role::Solid).time);
+        if let Some(tr) = tracker.as_mut() {
+            tr.sample_radius(t, &ol);
+        }
         let mut cells = vec![step.to_string(), format!("{t:e}")];
         for n in names.iter() {
             let v = flat.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap_or(f64::NAN);

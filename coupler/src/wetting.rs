@@ -11,6 +11,14 @@
 //!   anything.
 //! * `max_wetting_imbalance_rel`: the same for the wetting energy's forces
 //!   (`wetting_force_{x,y,z}_n`), relative to the larger of the two.
+//! * `early_exponent`: the spreading law's exponent n of r ~ (t - t0)^n, a
+//!   least-squares line through ln r against ln(t - t0) over the recorded
+//!   steps with the contact radius r between twice its first value (the
+//!   first ring of faces: a mesh effect) and 0.8 of its largest (before it
+//!   levels off), t0 the first recorded step with a contact line;
+//!   `early_fit_range_s` that window in t - t0. Null with fewer than four
+//!   samples in the window. The inertial-capillary law has n = 1/2,
+//!   r ~ (gamma R / rho)^(1/4) t^(1/2); Tanner's viscous law n = 1/10.
 //! * The cap of volume V and contact angle theta has base radius
 //!   r = (3 V / (pi f(theta)))^(1/3), f = (2 - 3 cos theta + cos^3 theta) / sin^3 theta,
 //!   and apex height h = r (1 - cos theta) / sin theta.
@@ -53,6 +61,40 @@ pub struct WettingSummary {
     pub base_radius_error_rel: Option<f64>,
     /// apex_height_m / cap_apex_height_m - 1.
     pub apex_height_error_rel: Option<f64>,
+    /// Exponent n of the early spreading law r ~ (t - t0)^n (module docs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub early_exponent: Option<f64>,
+    /// The window of that fit in t - t0, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub early_fit_range_s: Option<[f64; 2]>,
+    /// t0, the first recorded time with a contact line, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_contact_s: Option<f64>,
+}
+
+/// The early spreading law of a contact-radius series (time s, radius m):
+/// (exponent, window in t - t0, t0) as in the module docs, or None.
+pub fn early_spreading_law(series: &[(f64, f64)]) -> Option<(f64, [f64; 2], f64)> {
+    let first = series.iter().position(|s| s.1 > 0.0)?;
+    let (t0, r0) = series[first];
+    let r_max = series.iter().map(|s| s.1).fold(0.0, f64::max);
+    let window: Vec<(f64, f64)> = series[first..]
+        .iter()
+        .filter(|s| s.0 > t0 && s.1 >= 2.0 * r0 && s.1 <= 0.8 * r_max)
+        .map(|s| ((s.0 - t0).ln(), s.1.ln()))
+        .collect();
+    if window.len() < 4 {
+        return None;
+    }
+    let n = window.len() as f64;
+    let (mx, my) = (
+        window.iter().map(|p| p.0).sum::<f64>() / n,
+        window.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = window.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = window.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let range = [window[0].0.exp(), window[window.len() - 1].0.exp()];
+    (sxx > 0.0).then(|| (sxy / sxx, range, t0))
 }
 
 /// The cap of volume `volume_m3` with contact angle `theta_deg` (0 < theta < 180):
@@ -69,6 +111,8 @@ pub fn cap_of_volume(volume_m3: f64, theta_deg: f64) -> (f64, f64) {
 #[derive(Clone, Debug, Default)]
 pub struct WettingTracker {
     summary: WettingSummary,
+    /// (time, contact radius) of the recorded steps, s and m.
+    radius: Vec<(f64, f64)>,
 }
 
 fn vector(o: &Observables, name: &str) -> Option<[f64; 3]> {
@@ -89,6 +133,7 @@ impl WettingTracker {
                 target_angle_deg,
                 ..Default::default()
             },
+            radius: Vec::new(),
         }
     }
 
@@ -122,9 +167,21 @@ impl WettingTracker {
         s.wetted_area_m2 = get("wetted_area_m2");
     }
 
+    /// Takes one recorded step's time, s, and the liquid's contact radius.
+    pub fn sample_radius(&mut self, time_s: f64, liquid: &Observables) {
+        if let Some(&r) = liquid.get("contact_radius_m").filter(|r| r.is_finite()) {
+            self.radius.push((time_s, r));
+        }
+    }
+
     /// The summary after the last recorded step.
     pub fn finish(mut self) -> WettingSummary {
         let s = &mut self.summary;
+        if let Some((n, range, t0)) = early_spreading_law(&self.radius) {
+            s.early_exponent = Some(n);
+            s.early_fit_range_s = Some(range);
+            s.first_contact_s = Some(t0);
+        }
         if let Some(theta) = s.target_angle_deg.filter(|t| *t > 0.0 && *t < 180.0) {
             let (r, h) = cap_of_volume(s.volume_m3, theta);
             s.cap_base_radius_m = Some(r);
@@ -154,6 +211,27 @@ mod tests {
         // Back to the volume: pi h (3 r^2 + h^2) / 6.
         let back = std::f64::consts::PI * h * (3.0 * r * r + h * h) / 6.0;
         assert!((back / v - 1.0).abs() < 1e-12);
+    }
+
+    /// The fit recovers the exponent of a synthetic law past the first
+    /// ring of faces, and says nothing without enough samples.
+    #[test]
+    fn early_spreading_law_of_known_series() {
+        let (t0, a) = (2.0e-8, 4.37e-3);
+        let mut series = vec![(0.0, 0.0), (1.0e-8, 0.0)];
+        for k in 0..60 {
+            let t = t0 + k as f64 * 5e-9;
+            // The first ring at t0, then r = a (t - t0)^n, levelling off late.
+            let r = if k == 0 { 0.9e-6 } else { (a * (t - t0).powf(0.5)).min(3.2e-6) };
+            series.push((t, r));
+        }
+        let (n, range, first) = early_spreading_law(&series).expect("a fit");
+        assert!((n - 0.5).abs() < 1e-9, "{n}");
+        assert_eq!(first, t0);
+        // From r = 1.8 um to 0.8 of the 3.2 um plateau.
+        assert!(range[0] >= (1.8e-6 / a).powi(2) && range[1] <= (2.56e-6 / a).powi(2), "{range:?}");
+        assert!(early_spreading_law(&series[..6]).is_none());
+        assert!(early_spreading_law(&[(0.0, 0.0), (1.0, 0.0)]).is_none());
     }
 
     #[test]
