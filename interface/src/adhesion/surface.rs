@@ -823,38 +823,16 @@ impl PartnerMesh {
             // Multiplied by d = 0: the edge's line passes through the foot.
             return 0.0;
         }
-        let d2 = d * d;
-        let h2 = h * h;
-        let big_d2 = d2 + h2;
-        let g_h = if smooth_base && h2 < self.rc * self.rc {
-            g_reduced_inv2(1.0 / h2) - self.g_rc
-        } else {
-            0.0
-        };
-        let tc = if self.rc.is_finite() {
-            (self.rc * self.rc - big_d2).max(0.0).sqrt()
-        } else {
-            f64::INFINITY
-        };
-        let mut iq = 0.0;
-        // Beyond the cutoff only Q = G_c(|h|) remains (as in edge_integrals).
-        if g_h != 0.0 {
-            let outside = |a: f64, b: f64| if b > a { (b / d).atan() - (a / d).atan() } else { 0.0 };
-            let w = outside(t0, t1.min(-tc)) + outside(t0.max(tc), t1);
-            iq += g_h * w / d;
-        }
-        let (lo, hi) = (t0.max(-tc), t1.min(tc));
-        if hi.is_nan() || lo.is_nan() || hi <= lo {
-            return iq;
-        }
+        let span = self.edge_span(t0, t1, d, h, smooth_base);
+        let EdgeSpan { d2, h2, big_d2, g_h, .. } = span;
         let exact_base = smooth_base || d.abs() <= 2.0 * h.abs();
         let big_d = big_d2.sqrt();
         let pole = if smooth_base { big_d } else { d.abs() };
-        let mut piece = |a: f64, b: f64| {
-            // 0 <= a < b: the integrands depend on t^2 only. The recurrence
-            // for J_m cancels by (a / D)^2 per order on a piece that starts
-            // far from the foot's projection: such pieces (smooth there) go
-            // to the Gauss rule.
+        let mut iq = span.outside_q;
+        for &(a, b) in &span.pieces[..span.n] {
+            // The recurrence for J_m cancels by (a / D)^2 per order on a
+            // piece that starts far from the foot's projection: such pieces
+            // (smooth there) go to the Gauss rule.
             iq += if exact_base && a <= 2.0 * big_d {
                 let j = power_integrals(a, b, big_d2);
                 let hi2 = 1.0 / h2;
@@ -871,26 +849,21 @@ impl PartnerMesh {
             } else {
                 self.graded(a, b, pole, d2, h2, g_h, smooth_base, true).1
             };
-        };
-        if lo < 0.0 && hi > 0.0 {
-            piece(0.0, -lo);
-            piece(0.0, hi);
-        } else if hi <= 0.0 {
-            piece(-hi, -lo);
-        } else {
-            piece(lo, hi);
         }
         iq
     }
 
-    /// The edge integrals \int G_c(s) dt and \int Q(rho)/rho^2 dt over
-    /// t in [t0, t1], for an edge at in-plane distance `d` from the foot and a
-    /// plane at height `h`; `smooth_base` selects C = G_c(|h|) (else C = 0).
-    fn edge_integrals(&self, t0: f64, t1: f64, d: f64, h: f64, smooth_base: bool) -> (f64, f64) {
+    /// What both edge integrals share for an edge over t in [t0, t1] at
+    /// in-plane distance `d` from the foot of a plane at height `h`: the
+    /// squares, the base G_c(|h|) (`smooth_base`; 0 beyond the cutoff), the
+    /// part of the Q integral beyond the cutoff sphere (there only Q =
+    /// G_c(|h|) remains: \int dt / (d^2 + t^2) in closed form), and the
+    /// pieces inside it, over |t| (the integrands depend on t^2 only), split
+    /// at the foot's projection.
+    fn edge_span(&self, t0: f64, t1: f64, d: f64, h: f64, smooth_base: bool) -> EdgeSpan {
         let d2 = d * d;
         let h2 = h * h;
         let big_d2 = d2 + h2;
-        // G_c(|h|): the base of Q for smooth_base (0 beyond the cutoff).
         let g_h = if smooth_base && h2 < self.rc * self.rc {
             g_reduced_inv2(1.0 / h2) - self.g_rc
         } else {
@@ -902,35 +875,48 @@ impl PartnerMesh {
         } else {
             f64::INFINITY
         };
-        let mut ig = 0.0;
-        let mut iq = 0.0;
-        // Beyond the cutoff only Q = G_c(|h|) remains: \int dt / (d^2 + t^2) in closed form.
+        let mut outside_q = 0.0;
         if g_h != 0.0 && d != 0.0 {
             let outside = |a: f64, b: f64| if b > a { (b / d).atan() - (a / d).atan() } else { 0.0 };
             // (t0, t1) minus (-tc, tc).
             let w = outside(t0, t1.min(-tc)) + outside(t0.max(tc), t1);
-            iq += g_h * w / d;
+            outside_q = g_h * w / d;
         }
         let (lo, hi) = (t0.max(-tc), t1.min(tc));
-        if hi.is_nan() || lo.is_nan() || hi <= lo {
-            return (ig, iq);
+        let (pieces, n) = if hi.is_nan() || lo.is_nan() || hi <= lo {
+            ([(0.0, 0.0); 2], 0)
+        } else if lo < 0.0 && hi > 0.0 {
+            ([(0.0, -lo), (0.0, hi)], 2)
+        } else if hi <= 0.0 {
+            ([(-hi, -lo), (0.0, 0.0)], 1)
+        } else {
+            ([(lo, hi), (0.0, 0.0)], 1)
+        };
+        EdgeSpan {
+            d2,
+            h2,
+            big_d2,
+            g_h,
+            outside_q,
+            pieces,
+            n,
         }
+    }
+
+    /// The edge integrals \int G_c(s) dt and \int Q(rho)/rho^2 dt over
+    /// t in [t0, t1], for an edge at in-plane distance `d` from the foot and a
+    /// plane at height `h`; `smooth_base` selects C = G_c(|h|) (else C = 0).
+    fn edge_integrals(&self, t0: f64, t1: f64, d: f64, h: f64, smooth_base: bool) -> (f64, f64) {
+        let span = self.edge_span(t0, t1, d, h, smooth_base);
+        let EdgeSpan { d2, h2, big_d2, g_h, .. } = span;
         let want_q = d != 0.0;
         // Distance of the integrand's poles from the real axis.
         let pole = if smooth_base || !want_q { big_d2.sqrt() } else { d.abs() };
-        let mut piece = |a: f64, b: f64| {
-            // a, b on the same side of 0 (|a| <= |b| not required).
+        let (mut ig, mut iq) = (0.0, span.outside_q);
+        for &(a, b) in &span.pieces[..span.n] {
             let (ga, gq) = self.graded(a, b, pole, d2, h2, g_h, smooth_base, want_q);
             ig += ga;
             iq += gq;
-        };
-        if lo < 0.0 && hi > 0.0 {
-            piece(0.0, lo);
-            piece(0.0, hi);
-        } else if hi <= 0.0 {
-            piece(hi, lo);
-        } else {
-            piece(lo, hi);
         }
         (ig, iq)
     }
@@ -990,6 +976,24 @@ struct Frame {
     ta: [f64; 4],
     /// C = G_c(|h|) (foot within |h| of the polygon), else C = 0.
     smooth_base: bool,
+}
+
+/// An edge against one target ([`PartnerMesh::edge_span`]), reduced lengths.
+#[derive(Clone, Copy, Debug)]
+struct EdgeSpan {
+    /// d^2: the foot's in-plane distance from the edge line, squared.
+    d2: f64,
+    /// h^2: the target's height above the plane, squared.
+    h2: f64,
+    /// D^2 = d^2 + h^2.
+    big_d2: f64,
+    /// G_c(|h|) for the smooth base, else 0.
+    g_h: f64,
+    /// The Q integral over the edge's part beyond the cutoff sphere.
+    outside_q: f64,
+    /// The edge's part inside the cutoff sphere as `n` pieces (a, b) of |t|, a < b.
+    pieces: [(f64, f64); 2],
+    n: usize,
 }
 
 /// J_m = \int_a^b (t^2 + D^2)^-m dt for m = 1..=5 (0 <= a <= b, `dd` = D^2 > 0):
