@@ -82,6 +82,11 @@ fn check_bending(p: SurfaceParams) -> (f64, f64) {
         &mut s,
         StaticOptions {
             relative_tolerance: 1e-11,
+            // The paper's negative mu_S on 0.25 nm layers is past the
+            // Gurtin-Murdoch limit (its zigzag modes are unstable); the
+            // smooth bending this compares with plate theory is still the
+            // equilibrium found.
+            require_stable: false,
             ..StaticOptions::default()
         },
     )
