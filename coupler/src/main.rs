@@ -20,6 +20,7 @@ mod scene_check;
 mod schemes;
 mod solvers;
 mod supervise;
+mod tip;
 mod wetting;
 
 #[derive(Parser)]

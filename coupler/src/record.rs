@@ -58,7 +58,9 @@ const RIGID_SCHEMA: &str = r#"{"title": "mmcl.RigidPose", "type": "object", "pro
   "normal": {"type": "array", "items": {"type": "number"}},
   "radius_m": {"type": "number"},
   "velocity_m_per_s": {"type": "array", "items": {"type": "number"}},
-  "force_n": {"type": "array", "items": {"type": "number"}, "description": "adhesion force applied, N"}}}"#;
+  "force_n": {"type": "array", "items": {"type": "number"}, "description": "adhesion force applied, N"},
+  "support_point_m": {"type": "array", "items": {"type": "number"}, "description": "support plate beside a sphere: a point of its surface, m"},
+  "support_normal": {"type": "array", "items": {"type": "number"}, "description": "support plate: unit normal towards the liquid"}}}"#;
 
 const TOPOLOGY_SCHEMA: &str = r#"{"title": "mmcl.Topology", "type": "object", "properties": {
   "role": {"type": "string"}, "name": {"type": "string"}, "geometry": {"type": "string"},
@@ -144,12 +146,17 @@ pub fn decode_point_cloud(msg: &Value, state: &mut InterfaceState) -> Option<()>
 /// A rigid-body pose message.
 pub fn rigid_pose(state: &InterfaceState, step: u64) -> Value {
     let g = if state.geometry == Geometry::Sphere { "sphere" } else { "plate" };
-    json!({
+    let mut v = json!({
         "step": step, "time_s": state.time, "geometry": g,
         "point_m": <[f64; 3]>::from(state.rigid.point), "normal": <[f64; 3]>::from(state.rigid.normal),
         "radius_m": state.rigid.radius,
         "velocity_m_per_s": <[f64; 3]>::from(state.rigid.velocity), "force_n": <[f64; 3]>::from(state.force),
-    })
+    });
+    if let (Some(s), Some(m)) = (state.support, v.as_object_mut()) {
+        m.insert("support_point_m".into(), json!(<[f64; 3]>::from(s.point)));
+        m.insert("support_normal".into(), json!(<[f64; 3]>::from(s.normal)));
+    }
+    v
 }
 
 /// An open recording.

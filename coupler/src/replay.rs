@@ -600,6 +600,12 @@ fn states(rec: &Recording, role: Role) -> anyhow::Result<BTreeMap<u64, Interface
             radius: v.get("radius_m").and_then(Value::as_f64).unwrap_or(0.0),
             velocity: arr("velocity_m_per_s"),
         };
+        s.support = v.get("support_normal").map(|_| RigidPose {
+            point: arr("support_point_m"),
+            normal: arr("support_normal"),
+            radius: 0.0,
+            velocity: Vec3::zeros(),
+        });
         s.force = arr("force_n");
         out.insert(step_of(&topic, v)?, s);
     }

@@ -95,6 +95,10 @@ pub struct RunSummary {
     /// Wetting scenes: the force balance and the final contact measures.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wetting: Option<crate::wetting::WettingSummary>,
+    /// Probe-tip scenes (a rigid sphere on a path): the meniscus on the
+    /// sphere and the probe force, at the hold and at the end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip: Option<crate::tip::TipSummary>,
 }
 
 /// Runs `coupler run`.
@@ -103,6 +107,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let s = execute(args)?;
     if let Some(w) = &s.wetting {
         let target = w.target_angle_deg.map_or(String::new(), |t| format!(" (target {t} deg)"));
+        if let Some(t) = &s.tip {
+            let nm = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{:.4} nm", v * 1e9));
+            println!(
+                "tip: meniscus height {} at the hold ({:.3e} s), {} at the end; probe force z {} at the hold, {:.4e} N at the end",
+                nm(t.meniscus_height_at_hold_m),
+                t.hold_time_s,
+                nm(Some(t.meniscus_height_final_m)),
+                t.probe_force_z_at_hold_n.map_or("n/a".to_string(), |f| format!("{f:.4e} N")),
+                t.probe_force_z_final_n
+            );
+        }
         println!(
             "contact angle {:.2} deg{target}, tilt {:.2} deg, contact radius {:.4e} m, base radius {:.4e} m, apex {:.4e} m; adhesion forces balance to {:.2e}",
             w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
@@ -375,7 +390,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         None => BTreeMap::new(),
     };
     drop(_node);
-    let (steps, iterations, wall, wetting) = match result {
+    let (steps, iterations, wall, wetting, tip) = match result {
         Ok(v) => v,
         Err(e) => return Err(with_notes(e, &notes)),
     };
@@ -396,6 +411,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         wall_per_exchange_s: if exchanges > 0 { wall / exchanges as f64 } else { 0.0 },
         recorded,
         wetting,
+        tip,
     };
     write_json(&out.file("summary.json")?, &serde_json::to_value(&summary)?)?;
     Ok(summary)
@@ -439,12 +455,25 @@ fn step_loop(
     args: &RunArgs,
     out: &mut OutputDir,
     recorder: &mut Option<Recorder>,
-) -> anyhow::Result<(u64, u64, f64, Option<crate::wetting::WettingSummary>)> {
+) -> anyhow::Result<(
+    u64,
+    u64,
+    f64,
+    Option<crate::wetting::WettingSummary>,
+    Option<crate::tip::TipSummary>,
+)> {
     let mut tracker = match &plan.bodies {
         interface::scene::Bodies::Wetting { wetting, .. } => Some(crate::wetting::WettingTracker::new(match wetting {
             interface::scene::Wetting::TargetAngle { degrees } => Some(*degrees),
             interface::scene::Wetting::Tension { .. } => None,
         })),
+        _ => None,
+    };
+    let mut tip = match &plan.bodies {
+        interface::scene::Bodies::Wetting {
+            substrate: interface::scene::SubstratePlan::RigidSphere(sp),
+            ..
+        } => Some(crate::tip::TipTracker::new(sp.path.last().map_or(0.0, |k| k.0))),
         _ => None,
     };
     let end_time = plan.time.end_time_s;
@@ -490,6 +519,9 @@ fn step_loop(
         }
         let (csv, names) = obs_csv.as_mut().expect("created above");
         let t = coupling.state(Role::Liquid).time.max(coupling.state(Role::Solid).time);
+        if let Some(tip) = tip.as_mut() {
+            tip.observe(t, &ol);
+        }
         let mut cells = vec![step.to_string(), format!("{t:e}")];
         for n in names.iter() {
             let v = flat.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap_or(f64::NAN);
@@ -581,11 +613,20 @@ fn step_loop(
         );
     }
     bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let tip = match tip {
+        Some(t) => {
+            t.plot(&out.file("meniscus-height.png")?, &out.file("probe-force.png")?)?;
+            Some(t.finish())
+        }
+        None => None,
+    };
     Ok((
         coupling.steps(),
         iterations,
-        started.elapsed().as_secs_f64(),
+        wall,
         tracker.map(crate::wetting::WettingTracker::finish),
+        tip,
     ))
 }
 

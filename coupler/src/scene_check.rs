@@ -77,6 +77,10 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
         TimeStep::Fixed(dt) => (json!(dt), json!((plan.time.end_time_s / dt).ceil() as u64)),
         TimeStep::Auto => (json!("auto"), serde_json::Value::Null),
     };
+    let limits = match plan.time.dt_s {
+        TimeStep::Auto => step_limits(plan)?,
+        TimeStep::Fixed(_) => serde_json::Value::Null,
+    };
     let wetting = match &plan.bodies {
         Bodies::Wetting {
             liquid, adhesion, wetting, ..
@@ -111,8 +115,34 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
             "scheme": plan.coupling.scheme,
             "acceleration": plan.coupling.acceleration,
         },
-        "time": {"dt_s": dt, "end_time_s": plan.time.end_time_s, "steps": steps},
+        "time": {"dt_s": dt, "end_time_s": plan.time.end_time_s, "steps": steps, "limits_at_start": limits},
         "estimated_memory_bytes": plan.estimated_memory_bytes(),
+    }))
+}
+
+/// What limits the automatic step at the start (`time.dt_s = "auto"`):
+/// both participants built through their builders, as a run builds them.
+/// Infinite limits (none applies) are null.
+#[cfg(feature = "solvers")]
+fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
+    use interface::participant::Participant;
+    let finite = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    let liquid = match plan.liquid() {
+        Some(_) => Some(liquid_solver::participant::LiquidParticipant::from_plan(plan).map_err(crate::solvers::liquid_error)?),
+        None => None,
+    };
+    let solid = solid_solver::participant::SolidParticipant::from_plan(plan).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let l = liquid.as_ref().map(|l| (l.stable_dt(), l.step_limits()));
+    let coupling = l.map_or(f64::INFINITY, |l| l.0).min(solid.stable_dt());
+    Ok(json!({
+        "liquid_wave_s": l.map(|l| finite(l.1.wave_s)),
+        "liquid_approach_s": l.map(|l| finite(l.1.approach_s)),
+        "liquid_bulk_substep_s": l.map(|l| finite(l.1.bulk_substep_s)),
+        "solid_s": finite(solid.sub_stable_dt_s()),
+        "solid_approach_s": finite(solid.approach_dt_s()),
+        "approach_gap_fraction": solid_solver::participant::APPROACH_GAP_FRACTION,
+        "safety_factor": plan.time.safety_factor,
+        "coupling_dt_s": finite(coupling * plan.time.safety_factor),
     }))
 }
 
@@ -175,6 +205,21 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
         "  time:      dt {} s, end {:e} s, steps {}",
         t["dt_s"], plan.time.end_time_s, t["steps"]
     );
+    let m = &t["limits_at_start"];
+    if !m.is_null() {
+        let v = |k: &str| m[k].as_f64().map_or("none".to_string(), |x| format!("{x:.4e} s"));
+        println!(
+            "  dt limits: liquid wave bound {}, liquid approach {}, solid {}, solid approach {} (the tip's speed against {} of the LJ gap); first step = {} x the smallest = {}; liquid bulk substep {}",
+            v("liquid_wave_s"),
+            v("liquid_approach_s"),
+            v("solid_s"),
+            v("solid_approach_s"),
+            m["approach_gap_fraction"],
+            plan.time.safety_factor,
+            v("coupling_dt_s"),
+            v("liquid_bulk_substep_s"),
+        );
+    }
     println!(
         "  coupling:  {:?}, acceleration {:?}",
         plan.coupling.scheme, plan.coupling.acceleration

@@ -180,6 +180,11 @@ pub struct InterfaceState {
     pub tractions: Vec<Vec3>,
     /// Rigid-body pose (`Plate`, `Sphere`); default (zeros) otherwise.
     pub rigid: RigidPose,
+    /// A second rigid body the same participant serves: a fixed support
+    /// plate (its [`RigidPose::point`] on the surface, unit
+    /// [`RigidPose::normal`] towards the liquid) beside the rigid sphere of
+    /// `rigid` (the probe tip over a film on a plate). `None` otherwise.
+    pub support: Option<RigidPose>,
     /// Total adhesion force applied to this participant, N.
     pub force: Vec3,
 }
@@ -199,6 +204,7 @@ impl InterfaceState {
             velocities: Vec::new(),
             tractions: Vec::new(),
             rigid: RigidPose::default(),
+            support: None,
             force: Vec3::zeros(),
         }
     }
@@ -214,6 +220,7 @@ impl InterfaceState {
             velocities,
             tractions: vec![Vec3::zeros(); n],
             rigid: RigidPose::default(),
+            support: None,
             force: Vec3::zeros(),
         }
     }
@@ -292,6 +299,20 @@ impl InterfaceState {
         }
     }
 
+    /// Every rigid or meshed partner this state presents, for the adhesion
+    /// law, in a fixed order: the body itself, then the support plate (so
+    /// sums over partners are deterministic). Empty for `Geometry::None`.
+    pub fn partners(&self) -> Vec<crate::adhesion::Partner<'_>> {
+        let mut out: Vec<_> = self.as_partner().into_iter().collect();
+        if let (Some(s), false) = (self.support, out.is_empty()) {
+            out.push(crate::adhesion::Partner::Plate {
+                point: s.point,
+                normal: s.normal,
+            });
+        }
+        out
+    }
+
     /// Checks the contract against `desc`: geometry, node count, finite values.
     pub fn check(&self, desc: &InterfaceDescription) -> Result<(), String> {
         if self.geometry != desc.geometry {
@@ -312,6 +333,14 @@ impl InterfaceState {
         }
         let finite = |v: &Vec3| v.iter().all(|x| x.is_finite());
         let pose = &self.rigid;
+        if let Some(s) = &self.support {
+            if !(finite(&s.point) && finite(&s.normal) && s.normal.norm() > 0.0) {
+                return Err(format!(
+                    "{} support plate at t = {:e} s has a non-finite or zero value",
+                    desc.role, self.time
+                ));
+            }
+        }
         if !self.time.is_finite()
             || !self.positions.iter().all(finite)
             || !self.velocities.iter().all(finite)
@@ -339,6 +368,7 @@ impl InterfaceState {
         copy_vec(&mut self.velocities, &other.velocities);
         copy_vec(&mut self.tractions, &other.tractions);
         self.rigid = other.rigid;
+        self.support = other.support;
         self.force = other.force;
     }
 
@@ -361,6 +391,11 @@ impl InterfaceState {
             && vb(&self.velocities, &other.velocities)
             && vb(&self.tractions, &other.tractions)
             && pb(&self.rigid, &other.rigid)
+            && match (&self.support, &other.support) {
+                (Some(a), Some(b)) => pb(a, b),
+                (None, None) => true,
+                _ => false,
+            }
             && vb(&[self.force], &[other.force])
     }
 }

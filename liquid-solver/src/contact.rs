@@ -65,14 +65,75 @@ impl SurfaceEdges {
 
     /// The contact-line edges: (edge nodes, the free face on it).
     pub fn contact_line(&self, wetted: &[bool]) -> Vec<([usize; 2], usize)> {
+        let free: Vec<bool> = wetted.iter().map(|w| !w).collect();
+        self.contact_line_between(wetted, &free)
+    }
+
+    /// The edges shared by a face of `wetted` and a face of `free` (per
+    /// face flags; with several solids a face wetted by one solid and a
+    /// face wetted by none): (edge nodes, the free face on it).
+    pub fn contact_line_between(&self, wetted: &[bool], free: &[bool]) -> Vec<([usize; 2], usize)> {
         self.edges
             .iter()
-            .filter_map(|&(e, [a, b])| match (wetted[a], wetted[b]) {
-                (true, false) => Some((e, b)),
-                (false, true) => Some((e, a)),
-                _ => None,
+            .filter_map(|&(e, [a, b])| {
+                if wetted[a] && free[b] {
+                    Some((e, b))
+                } else if wetted[b] && free[a] {
+                    Some((e, a))
+                } else {
+                    None
+                }
             })
             .collect()
+    }
+}
+
+/// The meniscus on a solid body besides the one the liquid rests on (the
+/// §4(c) probe tip): where the liquid wetting that body meets the free
+/// surface, measured along the axis `e` (module docs' detection rule).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Meniscus {
+    /// Mean height `e . x` of the nodes of the contact line on the body, m
+    /// (NaN without a contact line).
+    pub contact_line_height_m: f64,
+    /// Lowest and highest contact-line node height, m (NaN without a line).
+    pub contact_line_range_m: [f64; 2],
+    /// Area of the liquid surface wetting the body, Σ_f w_f A_f with the
+    /// body's own fraction, m².
+    pub wetted_area_m2: f64,
+    /// Number of contact-line edges.
+    pub contact_line_edges: usize,
+}
+
+/// The meniscus on a body: `on_body` is each face's wetted fraction
+/// against that body, `all` its fraction against every solid together (a
+/// face is free when that is below 1/2); heights along `e` (unit).
+pub fn meniscus(x: &[Vec3], faces: &[Quad], edges: &SurfaceEdges, on_body: &[FaceWetting], all: &[FaceWetting], e: Vec3) -> Meniscus {
+    let wetted: Vec<bool> = on_body.iter().map(|w| w.w >= 0.5).collect();
+    let free: Vec<bool> = all.iter().map(|w| w.w < 0.5).collect();
+    let line = edges.contact_line_between(&wetted, &free);
+    let mut area = 0.0;
+    for (q, wet) in faces.iter().zip(on_body) {
+        if wet.w > 0.0 {
+            area += wet.w * fem::surface::quad_area(&q.nodes.map(|n| x[n]));
+        }
+    }
+    let mut nodes: Vec<usize> = line.iter().flat_map(|(n, _)| *n).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    let heights: Vec<f64> = nodes.iter().map(|&n| x[n].dot(&e)).collect();
+    let (height, range) = if heights.is_empty() {
+        (f64::NAN, [f64::NAN; 2])
+    } else {
+        let lo = heights.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (heights.iter().sum::<f64>() / heights.len() as f64, [lo, hi])
+    };
+    Meniscus {
+        contact_line_height_m: height,
+        contact_line_range_m: range,
+        wetted_area_m2: area,
+        contact_line_edges: line.len(),
     }
 }
 
@@ -204,6 +265,59 @@ mod tests {
             .collect();
         let (cf, rf) = fit_sphere(&pts).unwrap();
         assert!((cf - c).norm() < 1e-18 && (rf - r).abs() < 1e-18, "{cf} {rf}");
+    }
+
+    #[test]
+    fn meniscus_on_a_sphere_band_is_its_wetted_rim() {
+        // A latitude-longitude band of a sphere about c (radius r), polar
+        // angles 100..170 degrees from +z in 7 rings of faces, 24 sectors.
+        // The lower 4 rings wet the sphere: the contact line is the node
+        // ring at 130 degrees, at height c.z + r cos(130 deg), and the
+        // wetted area is that of the zone 130..170 degrees (flat quads: a
+        // little less than 2 pi r^2 (cos 130 - cos 170)).
+        let (c, r) = (Vec3::new(0.3e-9, -0.2e-9, 9.9e-9), 5.2e-9);
+        let (rings, sectors) = (8, 24);
+        let polar = |k: usize| (100.0 + 10.0 * k as f64).to_radians();
+        let mut x = Vec::new();
+        for k in 0..rings {
+            for j in 0..sectors {
+                let a = std::f64::consts::TAU * j as f64 / sectors as f64;
+                let p = polar(k);
+                x.push(c + Vec3::new(p.sin() * a.cos(), p.sin() * a.sin(), p.cos()) * r);
+            }
+        }
+        let node = |k: usize, j: usize| k * sectors + j % sectors;
+        let mut faces = Vec::new();
+        for k in 0..rings - 1 {
+            for j in 0..sectors {
+                faces.push(Quad {
+                    nodes: [node(k, j), node(k + 1, j), node(k + 1, j + 1), node(k, j + 1)],
+                    element: faces.len(),
+                    local_face: 0,
+                });
+            }
+        }
+        let wet = |on: bool| FaceWetting {
+            w: if on { 1.0 } else { 0.0 },
+            dw_dc: Vec3::zeros(),
+        };
+        let on_sphere: Vec<FaceWetting> = (0..faces.len()).map(|f| wet(f / sectors >= 3)).collect();
+        // The top ring wets another solid: not free, so its edges with the
+        // free ring below are no contact line on the sphere.
+        let all: Vec<FaceWetting> = (0..faces.len()).map(|f| wet(f / sectors >= 3 || f / sectors == 0)).collect();
+        let edges = SurfaceEdges::new(&faces);
+        let m = meniscus(&x, &faces, &edges, &on_sphere, &all, Vec3::z());
+        let h = c.z + r * polar(3).cos();
+        assert_eq!(m.contact_line_edges, sectors);
+        assert!((m.contact_line_height_m - h).abs() < 1e-20, "{m:?} vs {h:e}");
+        assert!((m.contact_line_range_m[0] - h).abs() < 1e-20 && (m.contact_line_range_m[1] - h).abs() < 1e-20);
+        let zone = std::f64::consts::TAU * r * r * (polar(3).cos() - polar(7).cos());
+        let ratio = m.wetted_area_m2 / zone;
+        assert!(ratio < 1.0 && ratio > 0.99, "{ratio}");
+        // Nothing wetted: no line, no area.
+        let dry = vec![FaceWetting::default(); faces.len()];
+        let m = meniscus(&x, &faces, &edges, &dry, &dry, Vec3::z());
+        assert!(m.contact_line_height_m.is_nan() && m.contact_line_edges == 0 && m.wetted_area_m2 == 0.0);
     }
 
     #[test]

@@ -43,7 +43,7 @@
 
 use crate::build::LiquidBuild;
 use crate::capillarity::FaceWetting;
-use crate::contact::{measure, SurfaceEdges};
+use crate::contact::{measure, meniscus, SurfaceEdges};
 use crate::error::LiquidError;
 use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
@@ -67,8 +67,15 @@ enum SolidShape {
     Plane(Vec3, Vec3),
     /// A rigid plate: point, unit normal.
     RigidPlate(Vec3, Vec3),
-    /// A rigid sphere: no plane.
-    Sphere,
+    /// A rigid sphere (no plane), and the rigid support plate under the
+    /// liquid beside it (point, unit normal), if any: the probe tip. The
+    /// height of the liquid's initial top is kept for the meniscus.
+    Sphere {
+        /// The support plate.
+        support: Option<(Vec3, Vec3)>,
+        /// The highest surface node at the start, m (the undisturbed film's top).
+        initial_top_z_m: f64,
+    },
 }
 
 /// The LJ wall's linear model over one coupling step: the adhesion force
@@ -120,17 +127,34 @@ impl WallModel {
         }
     }
 
-    /// Writes the model's forces at the solver's positions into its external forces.
+    /// Writes the model's forces at the solver's positions into its
+    /// external forces. A node near several partners has one entry per
+    /// partner (partner order, same `x0` and `f0`): the first sets its
+    /// force, the others subtract their stiffness terms.
     fn apply(&mut self, solver: &mut LiquidSolver) {
         let x = solver.positions();
         for (w, f) in self.nodes.iter().zip(&mut self.forces) {
-            *f = w.f0 - w.direction * (w.stiffness * w.direction.dot(&(x[w.node] - w.x0)));
+            *f = w.direction * (w.stiffness * w.direction.dot(&(x[w.node] - w.x0)));
         }
         let external = solver.external_forces_mut();
+        for w in &self.nodes {
+            external[w.node] = w.f0;
+        }
         for (w, f) in self.nodes.iter().zip(&self.forces) {
-            external[w.node] = *f;
+            external[w.node] -= *f;
         }
     }
+}
+
+/// The liquid's step limits ([`LiquidParticipant::step_limits`]), s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLimits {
+    /// The bulk's undamped wave bound 2 / omega_max, s.
+    pub wave_s: f64,
+    /// The approach limit ([`APPROACH_GAP_FRACTION`]), s.
+    pub approach_s: f64,
+    /// The bulk substep, s.
+    pub bulk_substep_s: f64,
 }
 
 /// The liquid solver behind the coupling interface.
@@ -140,11 +164,13 @@ pub struct LiquidParticipant {
     switch: Option<WettingSwitch>,
     /// Surface edges, for the contact line.
     edges: SurfaceEdges,
-    /// The partner as prepared for the last step (for the observables).
-    partner: Option<PreparedPartner>,
-    /// The surface quadrature of the last step: refined where the gap to the
-    /// partner changes across a face, decided at the step's start.
-    rule: SurfaceQuadrature,
+    /// The partners as prepared for the last step (for the observables), in
+    /// the order the solid presents them (`InterfaceState::partners`: the
+    /// body, then its support plate); every sum over partners runs in it.
+    partners: Vec<PreparedPartner>,
+    /// The surface quadrature of the last step for each partner: refined
+    /// where the gap to it changes across a face, decided at the step's start.
+    rules: Vec<SurfaceQuadrature>,
     /// Σ_q |t_q| da_q of the last substep's adhesion, N: the scale the
     /// balance of the two sides' forces is judged against.
     force_abs_n: f64,
@@ -155,7 +181,7 @@ pub struct LiquidParticipant {
     surface: SurfaceMesh,
     faces: Arc<[Face]>,
     state: InterfaceState,
-    checkpoint: Option<(LiquidState, InterfaceState, [f64; 3])>,
+    checkpoint: Option<(LiquidState, InterfaceState, [f64; 4])>,
     pool: Option<rayon::ThreadPool>,
     /// Stable coupling step at the current state, s (module docs). A full
     /// element pass, so it is computed once per step (after it) and read
@@ -166,7 +192,24 @@ pub struct LiquidParticipant {
     /// The bulk substep of the last coupling step (the bulk's and the LJ
     /// wall's limits together), s; the bulk's stable step before the first.
     substep_dt_s: f64,
+    /// The approach limit at the current state, s (`approach_dt`; infinite
+    /// when no node within the cutoff closes in on a partner).
+    approach_dt_s: f64,
+    /// The velocity of each partner of the last step (partner order; zero
+    /// for a mesh and a fixed plate), m/s.
+    partner_velocities: Vec<Vec3>,
 }
+
+/// How far a surface node may close in on a partner within one coupling
+/// step, as a fraction of the LJ law's equilibrium gap. The partner is
+/// frozen over the step and the wall's linear model is taken at the
+/// step's start, so a node that crosses the attractive well within a step
+/// (a film jumping to an approaching tip, or a tip pushed in at 200 m/s)
+/// overshoots into the repulsive wall unseen: on the §4(c) tip the jump
+/// to contact inverted an element at a 24 fs step, and at 0.1 (steps of
+/// about 40 fs while pushed) a liquid point crossed into the tip; fixed
+/// steps of 10 and 20 fs ran through.
+pub const APPROACH_GAP_FRACTION: f64 = 0.04;
 
 fn participant_error(e: LiquidError) -> ParticipantError {
     match e {
@@ -181,27 +224,56 @@ impl LiquidParticipant {
     /// law (beta_k = liquid, beta_l = solid; none without a substrate).
     pub fn from_plan(plan: &Plan) -> Result<Self, LiquidError> {
         let build = LiquidBuild::from_plan(plan)?;
+        let solver = build.solver()?;
+        let initial_top_z_m = solver.positions().iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
         let (law, solid) = match &plan.bodies {
             Bodies::Wetting { adhesion, substrate, .. } => {
                 let top = |z: f64| SolidShape::Plane(Vec3::new(0.0, 0.0, z), Vec3::z());
                 let solid = match substrate {
                     SubstratePlan::Elastic(e) => top(e.top_z_m),
                     SubstratePlan::RigidPlate { top_z_m } => SolidShape::RigidPlate(Vec3::new(0.0, 0.0, *top_z_m), Vec3::z()),
-                    SubstratePlan::RigidSphere(_) => SolidShape::Sphere,
+                    SubstratePlan::RigidSphere(sp) => SolidShape::Sphere {
+                        support: sp.support_plate_top_z_m.map(|z| (Vec3::new(0.0, 0.0, z), Vec3::z())),
+                        initial_top_z_m,
+                    },
                 };
                 (Some(adhesion.law(Role::Liquid)), solid)
             }
             _ => (None, SolidShape::None),
         };
-        let mut p = Self::new(build.solver()?, law);
+        let mut p = Self::new(solver, law);
         p.solid = solid;
-        // A rigid plate is known before the first step: its wetting and
-        // energy ledger hold from step 0 on.
-        if let (SolidShape::RigidPlate(point, normal), Some(law), Some(switch)) = (p.solid, &p.law, &p.switch) {
-            let plate = PreparedPartner::new(law, &interface::adhesion::Partner::Plate { point, normal })?;
-            let wetting = p.face_wetting(&plate, switch);
+        // A rigid plate (and a sphere with its support plate) is known
+        // before the first step: its wetting and energy ledger hold from
+        // step 0 on.
+        use interface::adhesion::Partner;
+        let known: Vec<Partner> = match (p.solid, &plan.bodies) {
+            (SolidShape::RigidPlate(point, normal), _) => vec![Partner::Plate { point, normal }],
+            (
+                SolidShape::Sphere { support, .. },
+                Bodies::Wetting {
+                    substrate: SubstratePlan::RigidSphere(sp),
+                    ..
+                },
+            ) => {
+                let mut v = vec![Partner::Sphere {
+                    centre: Vec3::from(sp.path[0].1),
+                    radius: sp.radius_m,
+                }];
+                // The path's first segment: the sphere's velocity at the start.
+                if let [(t0, a), (t1, b), ..] = sp.path[..] {
+                    p.partner_velocities = vec![(Vec3::from(b) - Vec3::from(a)) / (t1 - t0), Vec3::zeros()];
+                }
+                v.extend(support.map(|(point, normal)| Partner::Plate { point, normal }));
+                v
+            }
+            _ => Vec::new(),
+        };
+        if let (false, Some(law), Some(switch)) = (known.is_empty(), &p.law, &p.switch) {
+            let prepared = known.iter().map(|k| PreparedPartner::new(law, k)).collect::<Result<Vec<_>, _>>()?;
+            let wetting = p.combined_wetting(&prepared, switch);
             p.solver.set_face_wetting(&wetting)?;
-            p.partner = Some(plate);
+            p.partners = prepared;
             p.update_stable_dt();
         }
         Ok(p)
@@ -217,16 +289,18 @@ impl LiquidParticipant {
         let velocities = surface.gather(solver.velocities());
         let stable = solver.stable_time_step().dt_s;
         let mut p = Self {
-            rule: SurfaceQuadrature::uniform(faces.len()),
+            rules: Vec::new(),
             state: InterfaceState::mesh(solver.time_s(), faces.clone(), positions, velocities),
             stable_dt_s: stable,
             bulk_dt_s: stable,
             substep_dt_s: stable,
+            approach_dt_s: f64::INFINITY,
+            partner_velocities: Vec::new(),
             solver,
             switch: law.as_ref().map(WettingSwitch::new),
             law,
             edges,
-            partner: None,
+            partners: Vec::new(),
             force_abs_n: 0.0,
             solid: SolidShape::None,
             surface,
@@ -274,19 +348,51 @@ impl LiquidParticipant {
             .collect()
     }
 
-    /// The partner's loads at the current positions, for a whole coupling
-    /// step: the traction -u n at the rule's points as consistent nodal
-    /// forces (the solver's external forces), and each face's wetting.
-    fn apply_partner_loads(&mut self, partner: &PreparedPartner) -> Result<(), LiquidError> {
+    /// The wetting of every face against several partners together: each
+    /// partner's fraction w_k from [`Self::face_wetting`], combined in
+    /// partner order as the fraction wetted by any, w = 1 - Π_k (1 - w_k)
+    /// (smooth, w_k itself for one partner), with its exact gradient.
+    fn combined_wetting(&self, partners: &[PreparedPartner], switch: &WettingSwitch) -> Vec<FaceWetting> {
+        let mut parts = partners.iter().map(|p| self.face_wetting(p, switch));
+        let Some(mut out) = parts.next() else {
+            return vec![FaceWetting::default(); self.solver.surface_faces().len()];
+        };
+        for part in parts {
+            for (a, b) in out.iter_mut().zip(&part) {
+                *a = FaceWetting {
+                    w: 1.0 - (1.0 - a.w) * (1.0 - b.w),
+                    dw_dc: a.dw_dc * (1.0 - b.w) + b.dw_dc * (1.0 - a.w),
+                };
+            }
+        }
+        out
+    }
+
+    /// The partners' loads at the current positions, for a whole coupling
+    /// step: the traction -u n of each partner at its rule's points as
+    /// consistent nodal forces (the solver's external forces, summed in
+    /// partner order), and each face's wetting.
+    fn apply_partner_loads(&mut self, partners: &[PreparedPartner]) -> Result<(), LiquidError> {
         self.solver.clear_external_forces();
-        let points = self.solver.surface_points_with(&self.rule);
-        let t = partner.tractions(&points)?;
-        self.solver.add_surface_tractions_with(&self.rule, &points, &t)?;
-        let sums = self.rule.face_sums(&t, &points);
+        let mut sums = vec![(Vec3::zeros(), 0.0); self.faces.len()];
+        self.force_abs_n = 0.0;
+        for (partner, rule) in partners.iter().zip(&self.rules) {
+            let points = self.solver.surface_points_with(rule);
+            let t = partner.tractions(&points)?;
+            self.solver.add_surface_tractions_with(rule, &points, &t)?;
+            if partners.len() == 1 {
+                sums = rule.face_sums(&t, &points);
+            } else {
+                for (s, (f, a)) in sums.iter_mut().zip(rule.face_sums(&t, &points)) {
+                    // The face's area once (the rules share the faces), its force from each.
+                    *s = (s.0 + f, s.1.max(a));
+                }
+            }
+            self.force_abs_n += t.iter().zip(&points).map(|(t, q)| t.norm() * q.da).sum::<f64>();
+        }
         (self.state.tractions, self.state.force) = nodal_tractions(&self.faces, self.surface.nodes.len(), &sums);
-        self.force_abs_n = t.iter().zip(&points).map(|(t, q)| t.norm() * q.da).sum();
         if let Some(switch) = &self.switch {
-            let wetting = self.face_wetting(partner, switch);
+            let wetting = self.combined_wetting(partners, switch);
             self.solver.set_face_wetting(&wetting)?;
         }
         Ok(())
@@ -295,13 +401,12 @@ impl LiquidParticipant {
     /// One coupling step `dt` against `partner` (module docs): the loads at
     /// the step's start, then bulk substeps with the wall's linear model
     /// updated before each. Returns the number of substeps.
-    fn take_step(&mut self, dt: f64, partner: Option<&PreparedPartner>) -> Result<u32, LiquidError> {
-        let mut model = match partner {
-            Some(p) => {
-                self.apply_partner_loads(p)?;
-                self.wall_model(p)
-            }
-            None => WallModel::none(),
+    fn take_step(&mut self, dt: f64, partners: &[PreparedPartner]) -> Result<u32, LiquidError> {
+        let mut model = if partners.is_empty() {
+            WallModel::none()
+        } else {
+            self.apply_partner_loads(partners)?;
+            self.wall_model(partners)
         };
         let n = substeps(dt, 1.0 / (self.bulk_dt_s.powi(-2) + model.stable_dt_s.powi(-2)).sqrt());
         self.substep_dt_s = dt / n as f64;
@@ -320,10 +425,57 @@ impl LiquidParticipant {
     /// bulk's undamped wave bound 2 / omega_max, within which the model's
     /// error (what the partner's frozen field and the linearisation miss) is
     /// small. Without a partner both are the bulk step.
+    ///
+    /// With partners, the coupling step is also held to the approach limit
+    /// ([`APPROACH_GAP_FRACTION`] of the equilibrium gap over the fastest
+    /// closing speed of a surface node within the cutoff of a partner,
+    /// relative to that partner's velocity).
     fn update_stable_dt(&mut self) {
         let bulk = self.solver.stable_time_step();
         self.bulk_dt_s = bulk.dt_s;
-        self.stable_dt_s = if self.partner.is_some() { bulk.wave_s } else { bulk.dt_s };
+        self.approach_dt_s = self.approach_dt();
+        self.stable_dt_s = if self.partners.is_empty() {
+            bulk.dt_s
+        } else {
+            bulk.wave_s.min(self.approach_dt_s)
+        };
+    }
+
+    /// What limits the coupling step at the current state, s: the bulk's
+    /// undamped wave bound, the approach limit (infinite when nothing closes
+    /// in on a partner) and the bulk substep (the solver's own estimate,
+    /// viscous or pressure waves). [`Participant::stable_dt`] is the
+    /// smaller of the first two with a partner, the substep without.
+    pub fn step_limits(&self) -> StepLimits {
+        StepLimits {
+            wave_s: self.solver.stable_time_step().wave_s,
+            approach_s: self.approach_dt_s,
+            bulk_substep_s: self.bulk_dt_s,
+        }
+    }
+
+    /// The approach limit at the current state, s (see [`Self::update_stable_dt`]).
+    fn approach_dt(&self) -> f64 {
+        let (x, v) = (self.solver.positions(), self.solver.velocities());
+        let mut limit = f64::INFINITY;
+        for (k, partner) in self.partners.iter().enumerate() {
+            let law = partner.law();
+            let (gap_eq, cutoff) = (equilibrium_gap_truncated(law), law.cutoff_m);
+            let vp = self.partner_velocities.get(k).copied().unwrap_or_else(Vec3::zeros);
+            let closing = self
+                .surface
+                .nodes
+                .iter()
+                .filter_map(|&n| {
+                    let (g, e) = partner.gap(x[n])?;
+                    (g < cutoff).then(|| -(v[n] - vp).dot(&e))
+                })
+                .fold(0.0, f64::max);
+            if closing > 0.0 {
+                limit = limit.min(APPROACH_GAP_FRACTION * gap_eq / closing);
+            }
+        }
+        limit
     }
 
     /// The LJ wall's linear model at the current positions, around the
@@ -332,17 +484,18 @@ impl LiquidParticipant {
     /// wall stiffness k = -|A_a . e| dp_c/dg (A_a = ∫ N_a n da the node's area
     /// vector, so A_a . e its area facing the partner; dp_c/dg at no less than
     /// half the equilibrium gap), as the plate law would give it over that area.
-    fn wall_model(&self, partner: &PreparedPartner) -> WallModel {
-        let law = *partner.law();
-        let floor = 0.5 * equilibrium_gap_truncated(&law);
+    /// Several partners give a node one entry each, in partner order; its
+    /// stable substep takes the sum of their positive stiffnesses (a bound
+    /// on the largest eigenvalue of the summed rank-one stiffnesses).
+    fn wall_model(&self, partners: &[PreparedPartner]) -> WallModel {
         let x = self.solver.positions();
         let area = fem::surface::nodal_area_vectors(x, self.solver.surface_faces());
         let (mass, f) = (self.solver.masses(), self.solver.external_forces());
-        let nodes: Vec<WallNode> = self
-            .surface
-            .nodes
-            .iter()
-            .filter_map(|&n| {
+        let mut nodes: Vec<WallNode> = Vec::new();
+        for partner in partners {
+            let law = *partner.law();
+            let floor = 0.5 * equilibrium_gap_truncated(&law);
+            nodes.extend(self.surface.nodes.iter().filter_map(|&n| {
                 let (g, e) = partner.gap(x[n])?;
                 let k = -area[n].dot(&e).abs() * plate_gap_stiffness_truncated(&law, g.max(floor));
                 (k != 0.0).then_some(WallNode {
@@ -352,13 +505,21 @@ impl LiquidParticipant {
                     x0: x[n],
                     f0: f[n],
                 })
-            })
-            .collect();
-        let stable_dt_s = nodes
-            .iter()
-            .filter(|w| w.stiffness > 0.0)
-            .map(|w| 2.0 * (mass[w.node] / w.stiffness).sqrt())
-            .fold(f64::INFINITY, f64::min);
+            }));
+        }
+        let stable_dt_s = if partners.len() == 1 {
+            nodes
+                .iter()
+                .filter(|w| w.stiffness > 0.0)
+                .map(|w| 2.0 * (mass[w.node] / w.stiffness).sqrt())
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            let mut k = std::collections::BTreeMap::<usize, f64>::new();
+            for w in nodes.iter().filter(|w| w.stiffness > 0.0) {
+                *k.entry(w.node).or_default() += w.stiffness;
+            }
+            k.iter().map(|(&n, &k)| 2.0 * (mass[n] / k).sqrt()).fold(f64::INFINITY, f64::min)
+        };
         WallModel::new(nodes, stable_dt_s)
     }
 
@@ -367,9 +528,9 @@ impl LiquidParticipant {
     fn plane(&self) -> Option<(Vec3, Vec3)> {
         let nominal = match self.solid {
             SolidShape::Plane(p0, e) | SolidShape::RigidPlate(p0, e) => Some((p0, e)),
-            SolidShape::Sphere | SolidShape::None => return None,
+            SolidShape::Sphere { .. } | SolidShape::None => return None,
         };
-        let Some(p) = self.partner.as_ref() else {
+        let Some(p) = self.partners.first() else {
             return nominal;
         };
         let x = self.solver.positions();
@@ -387,6 +548,35 @@ impl LiquidParticipant {
             p.plane(&wetted)
         };
         near.or(nominal)
+    }
+
+    /// The probe tip's figures (the first partner is the sphere, a second
+    /// its support plate): the sphere's share of the adhesion
+    /// (`sphere_force`, N, on the liquid at the current positions) and of
+    /// the wetting forces (its part of the chain rule of the combined
+    /// fraction), the probe force the liquid exerts on the sphere (minus
+    /// their sum), and the meniscus on the sphere ([`crate::contact::meniscus`]:
+    /// the contact line's mean height, absolute and above the film's initial
+    /// top `initial_top_z_m`, and the wetted area).
+    fn tip_observables(&self, o: &mut Observables, sphere_force: Vec3, switch: &WettingSwitch, initial_top_z_m: f64) {
+        let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
+        let on_sphere = self.face_wetting(&self.partners[0], switch);
+        let others = self.combined_wetting(&self.partners[1..], switch);
+        let share = on_sphere.iter().zip(&others).map(|(s, p)| s.dw_dc * (1.0 - p.w));
+        let wetting = self.solver.wetting_force_of(share);
+        let probe = -(sphere_force + wetting);
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            o.insert(format!("sphere_adhesion_force_{axis}_n"), sphere_force[k]);
+            o.insert(format!("sphere_wetting_force_{axis}_n"), wetting[k]);
+            o.insert(format!("probe_force_{axis}_n"), probe[k]);
+        }
+        let m = meniscus(x, faces, &self.edges, &on_sphere, self.solver.face_wetting(), Vec3::z());
+        o.insert("meniscus_z_m".into(), m.contact_line_height_m);
+        o.insert("meniscus_height_m".into(), m.contact_line_height_m - initial_top_z_m);
+        o.insert("meniscus_z_min_m".into(), m.contact_line_range_m[0]);
+        o.insert("meniscus_z_max_m".into(), m.contact_line_range_m[1]);
+        o.insert("sphere_wetted_area_m2".into(), m.wetted_area_m2);
+        o.insert("sphere_contact_line_edges".into(), m.contact_line_edges as f64);
     }
 
     /// The adhesion energy of the liquid against a rigid plate,
@@ -423,26 +613,31 @@ impl Participant for LiquidParticipant {
 
     fn advance(&mut self, dt: f64, partner: &InterfaceState) -> Result<StepReport, ParticipantError> {
         let pool = self.pool.take();
-        let prepared = match (partner.as_partner(), &self.law) {
-            (Some(p), Some(law)) => Some(PreparedPartner::new(law, &p).map_err(|e| ParticipantError::Partner(e.to_string()))),
-            _ => None,
-        }
-        .transpose()?;
-        self.rule = match &prepared {
-            Some(p) => p.target_quadrature(self.solver.positions(), self.solver.surface_faces()),
-            None => SurfaceQuadrature::uniform(self.solver.surface_faces().len()),
+        let prepared = match &self.law {
+            Some(law) => partner
+                .partners()
+                .iter()
+                .map(|p| PreparedPartner::new(law, p))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| ParticipantError::Partner(e.to_string()))?,
+            None => Vec::new(),
         };
+        let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
+        self.rules = prepared.iter().map(|p| p.target_quadrature(x, faces)).collect();
         let r = match &pool {
-            Some(p) => p.install(|| self.take_step(dt, prepared.as_ref())),
-            None => self.take_step(dt, prepared.as_ref()),
+            Some(p) => p.install(|| self.take_step(dt, &prepared)),
+            None => self.take_step(dt, &prepared),
         };
         self.pool = pool;
-        self.partner = prepared;
+        self.partners = prepared;
+        self.partner_velocities.clear();
+        self.partner_velocities.push(partner.rigid.velocity);
+        self.partner_velocities.resize(self.partners.len(), Vec3::zeros());
         let n = r.map_err(participant_error)?;
-        // The wetting of the final positions against this step's partner:
+        // The wetting of the final positions against this step's partners:
         // what the energy of this state and its observables use.
-        if let (Some(p), Some(switch)) = (&self.partner, &self.switch) {
-            let wetting = self.face_wetting(p, switch);
+        if let (false, Some(switch)) = (self.partners.is_empty(), &self.switch) {
+            let wetting = self.combined_wetting(&self.partners, switch);
             self.solver.set_face_wetting(&wetting).map_err(participant_error)?;
         }
         self.gather();
@@ -454,7 +649,7 @@ impl Participant for LiquidParticipant {
         self.checkpoint = Some((
             self.solver.checkpoint(),
             self.state.clone(),
-            [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s],
+            [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s],
         ));
     }
 
@@ -462,7 +657,7 @@ impl Participant for LiquidParticipant {
         let (s, i, dt) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
         self.solver.restore(s.clone()).expect("checkpoint of this solver");
         self.state.assign(i);
-        [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s] = *dt;
+        [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s] = *dt;
     }
 
     fn observables(&self) -> Observables {
@@ -476,20 +671,25 @@ impl Participant for LiquidParticipant {
         // The adhesion at the current positions against the partner of the
         // last step: the configuration a serial solid step evaluates too, so
         // the two sides' forces compare action with reaction.
-        let points = self
-            .partner
-            .as_ref()
-            .map(|p| self.solver.surface_points_with(&p.target_quadrature(x, faces)));
-        let (force, force_abs) = match (&self.partner, &points) {
-            (Some(p), Some(points)) => match p.tractions(points) {
-                Ok(t) => (
-                    t.iter().zip(points.iter()).map(|(t, q)| t * q.da).sum::<Vec3>(),
-                    t.iter().zip(points.iter()).map(|(t, q)| t.norm() * q.da).sum(),
-                ),
-                Err(_) => (self.state.force, self.force_abs_n),
-            },
-            _ => (self.state.force, self.force_abs_n),
+        // Per partner (partner order): its points, force and Σ|t| da.
+        let per_partner: Option<Vec<(Vec<SurfacePoint>, Vec3, f64)>> = self
+            .partners
+            .iter()
+            .map(|p| {
+                let points = self.solver.surface_points_with(&p.target_quadrature(x, faces));
+                let t = p.tractions(&points).ok()?;
+                let f = t.iter().zip(points.iter()).map(|(t, q)| t * q.da).sum::<Vec3>();
+                let a: f64 = t.iter().zip(points.iter()).map(|(t, q)| t.norm() * q.da).sum();
+                Some((points, f, a))
+            })
+            .collect();
+        let per_partner = per_partner.filter(|v| !v.is_empty());
+        let (force, force_abs) = match &per_partner {
+            Some(v) if v.len() == 1 => (v[0].1, v[0].2),
+            Some(v) => v.iter().fold((Vec3::zeros(), 0.0), |(f, a), p| (f + p.1, a + p.2)),
+            None => (self.state.force, self.force_abs_n),
         };
+        let points = per_partner.as_ref().map(|v| &v[0].0);
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             o.insert(format!("adhesion_force_{axis}_n"), force[k]);
         }
@@ -513,7 +713,10 @@ impl Participant for LiquidParticipant {
             o.insert("base_radius_m".into(), m.cap_base_radius_m);
             o.insert("contact_line_edges".into(), m.contact_line_edges as f64);
         }
-        if let (SolidShape::RigidPlate(point, normal), Some(law), Some(points)) = (self.solid, &self.law, &points) {
+        if let (SolidShape::Sphere { initial_top_z_m, .. }, Some(v), Some(switch)) = (self.solid, &per_partner, &self.switch) {
+            self.tip_observables(&mut o, v[0].1, switch, initial_top_z_m);
+        }
+        if let (SolidShape::RigidPlate(point, normal), Some(law), Some(points)) = (self.solid, &self.law, points) {
             let e = self.solver.energies();
             let adhesion = Self::plate_adhesion_energy(law, point, normal, points);
             o.insert("bulk_energy_j".into(), e.stored_j);

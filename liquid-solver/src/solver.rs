@@ -712,15 +712,23 @@ impl LiquidSolver {
     /// dw_f/dc` (the rest of the capillary forces has no resultant). It is
     /// an interaction with the solid: the solid feels its opposite.
     pub fn wetting_force(&self) -> Vec3 {
+        self.wetting_force_of(self.loads.wetting.iter().map(|w| w.dw_dc))
+    }
+
+    /// The same resultant for given per-face gradients `dw_f/dc` (1/m, in
+    /// face order), N: `-Σ_f A_f (gamma_w - gamma_GL) dw_f/dc` at the
+    /// current positions. With several solids it gives one solid's share
+    /// (its part of the chain rule of the combined fraction).
+    pub fn wetting_force_of(&self, dw_dc: impl Iterator<Item = Vec3>) -> Vec3 {
         let cap = self.model.config.capillarity;
         let dg = cap.gamma_w_n_per_m - cap.gamma_gl_n_per_m;
         let x = &self.state.positions_m;
         self.model
             .faces
             .iter()
-            .zip(&self.loads.wetting)
-            .filter(|(_, w)| w.dw_dc != Vec3::zeros())
-            .map(|(f, w)| -w.dw_dc * (fem::surface::quad_area(&f.nodes.map(|n| x[n])) * dg))
+            .zip(dw_dc)
+            .filter(|(_, d)| *d != Vec3::zeros())
+            .map(|(f, d)| -d * (fem::surface::quad_area(&f.nodes.map(|n| x[n])) * dg))
             .sum()
     }
 

@@ -81,6 +81,9 @@ pub enum SubstrateConfig {
         radius_m: f64,
         /// Path of the centre.
         path: MotionPath,
+        /// Top of a rigid support plate (normal +z) the liquid also
+        /// feels, served beside the sphere, m.
+        support_plate_top_z_m: Option<f64>,
     },
     /// No substrate.
     None,
@@ -168,6 +171,7 @@ fn substrate_config(s: &SubstratePlan) -> Result<SubstrateConfig, SolidError> {
         SubstratePlan::RigidSphere(sp) => SubstrateConfig::RigidSphere {
             radius_m: sp.radius_m,
             path: MotionPath::new(sp.path.iter().map(|(t, p)| (*t, Vec3::from(*p))).collect())?,
+            support_plate_top_z_m: sp.support_plate_top_z_m,
         },
     })
 }

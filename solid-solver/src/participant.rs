@@ -21,12 +21,23 @@
 use crate::config::SolidConfig;
 use crate::substrate::{Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{LjParams, WettingReaction};
+use interface::adhesion::{equilibrium_gap_truncated, LjParams, WettingReaction};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
 use interface::scene::{Bodies, Plan};
 use std::sync::Arc;
+
+/// How far a moving rigid body may travel in one coupling step, as a
+/// fraction of the LJ law's equilibrium gap: the partner holds the body
+/// frozen over the step (unilateral approximation), so the step must not
+/// jump it across the range over which the wall force changes (the law's
+/// stiff region is a fraction of the gap wide). The liquid holds its own
+/// nodes to the same fraction (`liquid_solver::participant`). With the
+/// default safety factor 0.5 the body moves a fiftieth of the gap per step
+/// (the §4(c) tip at 200 m/s: 19 fs; at a 40 fs step a liquid point
+/// crossed into the tip during the push, at 20 fs it did not).
+pub const APPROACH_GAP_FRACTION: f64 = 0.04;
 
 /// The substrate behind the coupling interface.
 pub struct SolidParticipant {
@@ -41,6 +52,8 @@ pub struct SolidParticipant {
     checkpoint: Option<(SubstrateCheckpoint, InterfaceState)>,
     /// Σ_q |t_q| da_q of the last step's adhesion (own or partner points), N.
     force_abs_n: f64,
+    /// A sphere's support plate: its share of the last step's adhesion reaction, N.
+    support_force: Vec3,
 }
 
 fn participant_error(e: SolidError) -> ParticipantError {
@@ -90,6 +103,26 @@ impl SolidParticipant {
             state,
             checkpoint: None,
             force_abs_n: 0.0,
+            support_force: Vec3::zeros(),
+        }
+    }
+
+    /// The substrate's own stable step, s (the elastic one's; infinite for
+    /// the rigid kinds).
+    pub fn sub_stable_dt_s(&self) -> f64 {
+        self.sub.stable_dt_s()
+    }
+
+    /// The approach limit of a moving rigid body, s: the time it takes to
+    /// travel [`APPROACH_GAP_FRACTION`] of the law's equilibrium gap at its
+    /// current speed (infinite at rest, without a law, or for the other kinds).
+    pub fn approach_dt_s(&self) -> f64 {
+        let speed = self.state.rigid.velocity.norm();
+        match (&self.law, self.sub.geometry()) {
+            (Some(law), Geometry::Sphere | Geometry::Plate) if speed > 0.0 => {
+                APPROACH_GAP_FRACTION * equilibrium_gap_truncated(law) / speed
+            }
+            _ => f64::INFINITY,
         }
     }
 
@@ -117,7 +150,7 @@ impl Participant for SolidParticipant {
     }
 
     fn stable_dt(&self) -> f64 {
-        self.sub.stable_dt_s()
+        self.sub.stable_dt_s().min(self.approach_dt_s())
     }
 
     fn state(&self) -> &InterfaceState {
@@ -133,6 +166,7 @@ impl Participant for SolidParticipant {
                     .adhesion_from_partner(law, pos, faces, self.wetting.as_ref())
                     .map_err(participant_error)?;
                 force = a.force;
+                self.support_force = a.support_force;
                 self.wetting_force = a.wetting_force;
                 self.force_abs_n = a.force_abs_n;
                 if self.sub.geometry() == Geometry::Mesh {
@@ -177,6 +211,14 @@ impl Participant for SolidParticipant {
             o.insert(format!("adhesion_force_{axis}_n"), self.state.force[k]);
         }
         o.insert("adhesion_force_abs_n".into(), self.force_abs_n);
+        if self.state.support.is_some() {
+            // The two bodies' shares of the adhesion reaction.
+            let sphere = self.sub.reaction_force();
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                o.insert(format!("sphere_adhesion_force_{axis}_n"), sphere[k]);
+                o.insert(format!("support_adhesion_force_{axis}_n"), self.support_force[k]);
+            }
+        }
         if self.wetting.is_some() && self.state.geometry == Geometry::Mesh {
             for (k, axis) in ["x", "y", "z"].iter().enumerate() {
                 o.insert(format!("wetting_force_{axis}_n"), self.wetting_force[k]);

@@ -247,7 +247,7 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
             None => (Energies::default(), Vec3::zeros(), 0.0, 0.0),
         };
         let sc = match sub {
-            Substrate::RigidSphere(s) => s.centre(),
+            Substrate::RigidSphere(s, _) => s.centre(),
             _ => Vec3::zeros(),
         };
         csv.row(&[
@@ -380,7 +380,7 @@ pub fn run(cfg: &SolidConfig, out: &Path, opts: &RunOptions) -> Result<Summary, 
         analytic_wave_speed_m_per_s: analytic_c,
         wave_speed_relative_error: wave.zip(analytic_c).map(|(w, c)| (w - c) / c),
         sphere_centre_m: match &sub {
-            Substrate::RigidSphere(s) => Some(a3(&s.centre())),
+            Substrate::RigidSphere(s, _) => Some(a3(&s.centre())),
             _ => None,
         },
         frames: frames.as_ref().map(VtkSeries::len).unwrap_or(0),

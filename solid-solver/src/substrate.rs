@@ -5,7 +5,7 @@
 //! | operation | elastic | rigid plate | rigid sphere | none |
 //! |---|---|---|---|---|
 //! | [`Substrate::advance`] | one explicit step | clock only | follows its path | clock only |
-//! | [`Substrate::write_state`] | interface node positions, velocities | plane | sphere | nothing |
+//! | [`Substrate::write_state`] | interface node positions, velocities | plane | sphere (and its support plate) | nothing |
 //! | [`Substrate::adhesion_from_partner`] | tractions on its own surface from a partner mesh, and the wetting reaction | closed form at the partner's points | closed form at the partner's points | none |
 //! | [`Substrate::reaction_force`] | support reaction at the fixed base and rollers | -sum of partner tractions | -sum of partner tractions | zero |
 //! | [`Substrate::checkpoint`] / [`Substrate::restore`] | the state, bitwise | pose and clock | pose and clock | clock |
@@ -26,8 +26,9 @@ pub enum Substrate {
     Elastic(Box<ElasticSubstrate>),
     /// A rigid half-space.
     RigidPlate(RigidPlate),
-    /// A rigid sphere on a path.
-    RigidSphere(RigidSphere),
+    /// A rigid sphere on a path, with an optional fixed support plate the
+    /// partner feels too (two rigid bodies served by one participant).
+    RigidSphere(RigidSphere, Option<RigidPlate>),
     /// No substrate (a free droplet's partner).
     None {
         /// Simulated time, s.
@@ -42,8 +43,8 @@ pub enum SubstrateCheckpoint {
     Elastic(Box<ElasticState>),
     /// Rigid plate.
     RigidPlate(RigidPlate),
-    /// Rigid sphere.
-    RigidSphere(RigidSphere),
+    /// Rigid sphere and its support plate.
+    RigidSphere(RigidSphere, Option<RigidPlate>),
     /// No substrate: the clock.
     None(f64),
 }
@@ -69,6 +70,9 @@ pub struct Adhesion {
     /// The reaction of the liquid's wetting energy on this substrate, N
     /// (elastic, when a [`WettingReaction`] is given; zero otherwise).
     pub wetting_force: Vec3,
+    /// A sphere's support plate: its share of `force`, the reaction of the
+    /// partner's tractions from the plate, N (zero otherwise).
+    pub support_force: Vec3,
 }
 
 impl Adhesion {
@@ -80,6 +84,7 @@ impl Adhesion {
             force: Vec3::zeros(),
             force_abs_n: 0.0,
             wetting_force: Vec3::zeros(),
+            support_force: Vec3::zeros(),
         }
     }
 
@@ -93,6 +98,7 @@ impl Adhesion {
             force,
             force_abs_n,
             wetting_force: Vec3::zeros(),
+            support_force: Vec3::zeros(),
         }
     }
 }
@@ -114,7 +120,14 @@ impl Substrate {
                 Substrate::Elastic(Box::new(e))
             }
             SubstrateConfig::RigidPlate { top_z_m } => Substrate::RigidPlate(RigidPlate::horizontal(*top_z_m)),
-            SubstrateConfig::RigidSphere { radius_m, path } => Substrate::RigidSphere(RigidSphere::new(*radius_m, path.clone())?),
+            SubstrateConfig::RigidSphere {
+                radius_m,
+                path,
+                support_plate_top_z_m,
+            } => Substrate::RigidSphere(
+                RigidSphere::new(*radius_m, path.clone())?,
+                support_plate_top_z_m.map(RigidPlate::horizontal),
+            ),
             SubstrateConfig::None => Substrate::None { time_s: 0.0 },
         })
     }
@@ -124,7 +137,7 @@ impl Substrate {
         match self {
             Substrate::Elastic(_) => "elastic",
             Substrate::RigidPlate(_) => "rigid-plate",
-            Substrate::RigidSphere(_) => "rigid-sphere",
+            Substrate::RigidSphere(..) => "rigid-sphere",
             Substrate::None { .. } => "none",
         }
     }
@@ -134,7 +147,7 @@ impl Substrate {
         match self {
             Substrate::Elastic(_) => Geometry::Mesh,
             Substrate::RigidPlate(_) => Geometry::Plate,
-            Substrate::RigidSphere(_) => Geometry::Sphere,
+            Substrate::RigidSphere(..) => Geometry::Sphere,
             Substrate::None { .. } => Geometry::None,
         }
     }
@@ -169,7 +182,7 @@ impl Substrate {
         match self {
             Substrate::Elastic(e) => e.time_s(),
             Substrate::RigidPlate(p) => p.time_s(),
-            Substrate::RigidSphere(s) => s.time_s(),
+            Substrate::RigidSphere(s, _) => s.time_s(),
             Substrate::None { time_s } => *time_s,
         }
     }
@@ -191,8 +204,11 @@ impl Substrate {
                 p.advance(dt);
                 Ok(())
             }
-            Substrate::RigidSphere(s) => {
+            Substrate::RigidSphere(s, support) => {
                 s.advance(dt);
+                if let Some(p) = support {
+                    p.advance(dt);
+                }
                 Ok(())
             }
             Substrate::None { time_s } => {
@@ -222,10 +238,16 @@ impl Substrate {
                 state.rigid.point = p.point;
                 state.rigid.normal = p.normal;
             }
-            Substrate::RigidSphere(s) => {
+            Substrate::RigidSphere(s, support) => {
                 state.rigid.point = s.centre();
                 state.rigid.radius = s.radius_m;
                 state.rigid.velocity = s.velocity();
+                state.support = support.as_ref().map(|p| interface::exchange::RigidPose {
+                    point: p.point,
+                    normal: p.normal,
+                    radius: 0.0,
+                    velocity: Vec3::zeros(),
+                });
             }
             Substrate::None { .. } => {}
         }
@@ -244,7 +266,11 @@ impl Substrate {
     ///   liquid. With `wetting`, the reaction of the liquid's wetting energy
     ///   on the surface is added ([`WettingReaction`]).
     /// * Rigid: the closed forms at the partner's points; `law` has k =
-    ///   liquid, l = solid; the force is the reaction on the rigid body.
+    ///   liquid, l = solid; the force is the reaction on the rigid body. A
+    ///   sphere with a support plate evaluates both, each over its own
+    ///   target-side rule (the partner sums them in the same order: sphere,
+    ///   then plate); the force is the sum of both reactions, the returned
+    ///   tractions and points are the sphere's.
     /// * None: nothing.
     pub fn adhesion_from_partner(
         &mut self,
@@ -292,13 +318,24 @@ impl Substrate {
                 let t = p.tractions_on_partner(law, &points)?;
                 Ok(Adhesion::new(t, points, &rule, p.reaction_force()))
             }
-            Substrate::RigidSphere(s) => {
+            Substrate::RigidSphere(s, support) => {
                 let (rule, points) = rigid_points(Partner::Sphere {
                     centre: s.centre(),
                     radius: s.radius_m,
                 })?;
                 let t = s.tractions_on_partner(law, &points)?;
-                Ok(Adhesion::new(t, points, &rule, s.reaction_force()))
+                let mut a = Adhesion::new(t, points, &rule, s.reaction_force());
+                if let Some(p) = support {
+                    let (_, points) = rigid_points(Partner::Plate {
+                        point: p.point,
+                        normal: p.normal,
+                    })?;
+                    let t = p.tractions_on_partner(law, &points)?;
+                    a.support_force = p.reaction_force();
+                    a.force += a.support_force;
+                    a.force_abs_n += t.iter().zip(&points).map(|(t, q)| t.norm() * q.da).sum::<f64>();
+                }
+                Ok(a)
             }
             Substrate::None { .. } => Ok(Adhesion::none()),
         }
@@ -309,7 +346,7 @@ impl Substrate {
     pub fn closed_form_tractions(&mut self, law: &LjParams, points: &[SurfacePoint]) -> Result<Vec<Vec3>, SolidError> {
         match self {
             Substrate::RigidPlate(p) => p.tractions_on_partner(law, points),
-            Substrate::RigidSphere(s) => s.tractions_on_partner(law, points),
+            Substrate::RigidSphere(s, _) => s.tractions_on_partner(law, points),
             Substrate::Elastic(_) => Err(SolidError::Unsupported {
                 kind: "elastic",
                 what: "closed-form tractions (use adhesion_from_partner)",
@@ -327,7 +364,7 @@ impl Substrate {
         match self {
             Substrate::Elastic(e) => e.reaction_force(),
             Substrate::RigidPlate(p) => p.reaction_force(),
-            Substrate::RigidSphere(s) => s.reaction_force(),
+            Substrate::RigidSphere(s, _) => s.reaction_force(),
             Substrate::None { .. } => Vec3::zeros(),
         }
     }
@@ -337,7 +374,7 @@ impl Substrate {
         match self {
             Substrate::Elastic(e) => SubstrateCheckpoint::Elastic(Box::new(e.checkpoint())),
             Substrate::RigidPlate(p) => SubstrateCheckpoint::RigidPlate(p.clone()),
-            Substrate::RigidSphere(s) => SubstrateCheckpoint::RigidSphere(s.clone()),
+            Substrate::RigidSphere(s, p) => SubstrateCheckpoint::RigidSphere(s.clone(), p.clone()),
             Substrate::None { time_s } => SubstrateCheckpoint::None(*time_s),
         }
     }
@@ -350,7 +387,10 @@ impl Substrate {
         match (self, cp) {
             (Substrate::Elastic(e), SubstrateCheckpoint::Elastic(s)) => e.restore(s),
             (Substrate::RigidPlate(p), SubstrateCheckpoint::RigidPlate(c)) => *p = c.clone(),
-            (Substrate::RigidSphere(s), SubstrateCheckpoint::RigidSphere(c)) => *s = c.clone(),
+            (Substrate::RigidSphere(s, p), SubstrateCheckpoint::RigidSphere(c, q)) => {
+                *s = c.clone();
+                *p = q.clone();
+            }
             (Substrate::None { time_s }, SubstrateCheckpoint::None(t)) => *time_s = *t,
             (s, c) => panic!("checkpoint of another kind ({c:?}) restored into a {} substrate", s.kind()),
         }

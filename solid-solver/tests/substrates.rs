@@ -93,7 +93,7 @@ fn rigid_sphere_follows_its_path_and_gives_the_closed_form() {
     let cfg = SolidConfig::from_plan(&plan).unwrap();
     let mut s = Substrate::build(&cfg.substrate).unwrap();
     assert_eq!(s.kind(), "rigid-sphere");
-    let Substrate::RigidSphere(sphere) = &s else { unreachable!() };
+    let Substrate::RigidSphere(sphere, _) = &s else { unreachable!() };
     let (r, c0) = (sphere.radius_m, sphere.centre());
     // 0.0125 ns into the push: 2.5 nm down, moving down at 200 m/s.
     for _ in 0..125 {

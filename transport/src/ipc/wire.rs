@@ -43,6 +43,11 @@ pub struct StateHeader {
     pub velocity: [f64; 3],
     /// Total adhesion force applied, N.
     pub force: [f64; 3],
+    /// Support plate beside the rigid body (`InterfaceState::support`): a
+    /// point of its surface, m.
+    pub support_point: [f64; 3],
+    /// Support plate: unit normal; all zero when there is none.
+    pub support_normal: [f64; 3],
 }
 
 impl StateHeader {
@@ -178,6 +183,8 @@ pub fn header(state: &InterfaceState, role: Role, step: u64, iteration: u32) -> 
         radius: state.rigid.radius,
         velocity: state.rigid.velocity.into(),
         force: state.force.into(),
+        support_point: state.support.map_or([0.0; 3], |s| s.point.into()),
+        support_normal: state.support.map_or([0.0; 3], |s| s.normal.into()),
     }
 }
 
@@ -204,6 +211,13 @@ pub fn assign(state: &mut InterfaceState, header: &StateHeader, nodes: &[NodeRec
         radius: header.radius,
         velocity: header.velocity.into(),
     };
+    // A plate normal is never zero, so a zero one means no support plate.
+    state.support = (header.support_normal != [0.0; 3]).then(|| RigidPose {
+        point: header.support_point.into(),
+        normal: header.support_normal.into(),
+        radius: 0.0,
+        velocity: Vec3::zeros(),
+    });
     state.force = header.force.into();
     state.positions.clear();
     state.velocities.clear();
@@ -243,6 +257,24 @@ mod tests {
         assign(&mut r, &h, &nodes).unwrap();
         assert!(r.bitwise_eq(&s));
         assert_eq!(Role::from_code(h.role), Some(Role::Liquid));
+    }
+
+    #[test]
+    fn sphere_and_support_plate_round_trip() {
+        let mut s = InterfaceState::sphere(2e-11, Vec3::new(0.0, 0.0, 9e-9), 5e-9, Vec3::new(0.0, 0.0, -200.0));
+        s.support = Some(RigidPose {
+            point: Vec3::new(0.0, 0.0, -0.0),
+            normal: Vec3::z(),
+            radius: 0.0,
+            velocity: Vec3::zeros(),
+        });
+        let mut r = InterfaceState::none();
+        assign(&mut r, &header(&s, Role::Solid, 3, 0), &[]).unwrap();
+        assert!(r.bitwise_eq(&s));
+        // Without a support plate none comes back.
+        s.support = None;
+        assign(&mut r, &header(&s, Role::Solid, 3, 0), &[]).unwrap();
+        assert!(r.bitwise_eq(&s) && r.support.is_none());
     }
 
     #[test]
