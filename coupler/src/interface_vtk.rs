@@ -1,13 +1,44 @@
 //! Live ParaView output of a coupled run: the interface surface of each mesh
 //! participant (the liquid's whole free surface, the substrate's top face) as
 //! `DIR/vtk/<role>-interface.pvd` + `.vtu` frames, every `output.every_s` of
-//! simulated time and at the end. The `.pvd` is rewritten after each frame,
+//! simulated time and at the end. A rigid sphere (the probe tip) has no mesh;
+//! for the pictures it is drawn as a latitude-longitude sphere of
+//! [`SPHERE_SECTORS`] x [`SPHERE_RINGS`] quads at its pose. The `.pvd` is rewritten after each frame,
 //! so an interrupted run leaves a readable series.
 
 use anyhow::Context;
 use interface::exchange::{Geometry, InterfaceState, Role};
 use run_output::{FrameClock, OutputDir};
 use std::path::Path;
+
+/// Sectors (around z) of the drawn rigid sphere.
+pub const SPHERE_SECTORS: usize = 48;
+/// Rings (pole to pole) of the drawn rigid sphere.
+pub const SPHERE_RINGS: usize = 24;
+
+/// The drawn sphere's faces over its nodes: ring k (k = 0..=RINGS, polar
+/// angle pi k / RINGS) has SECTORS nodes; the pole rings repeat one point.
+fn sphere_faces() -> Vec<[usize; 4]> {
+    let node = |k: usize, j: usize| k * SPHERE_SECTORS + j % SPHERE_SECTORS;
+    (0..SPHERE_RINGS)
+        .flat_map(|k| (0..SPHERE_SECTORS).map(move |j| [node(k, j), node(k + 1, j), node(k + 1, j + 1), node(k, j + 1)]))
+        .collect()
+}
+
+/// The drawn sphere at a rigid pose: a mesh state of its nodes moving with it.
+fn sphere_state(s: &InterfaceState) -> InterfaceState {
+    let (c, r) = (s.rigid.point, s.rigid.radius);
+    let mut x = Vec::with_capacity((SPHERE_RINGS + 1) * SPHERE_SECTORS);
+    for k in 0..=SPHERE_RINGS {
+        let p = std::f64::consts::PI * k as f64 / SPHERE_RINGS as f64;
+        for j in 0..SPHERE_SECTORS {
+            let a = std::f64::consts::TAU * j as f64 / SPHERE_SECTORS as f64;
+            x.push(c + interface::exchange::Vec3::new(p.sin() * a.cos(), p.sin() * a.sin(), p.cos()) * r);
+        }
+    }
+    let v = vec![s.rigid.velocity; x.len()];
+    InterfaceState::mesh(s.time, std::sync::Arc::from(Vec::new()), x, v)
+}
 
 /// The VTK series of one run.
 pub struct InterfaceVtk {
@@ -23,11 +54,13 @@ impl InterfaceVtk {
         let dir = out.file("vtk")?;
         let mut series = Vec::new();
         for (role, s) in states {
-            if s.geometry == Geometry::Mesh {
-                let faces = s.faces.iter().map(|f| f.map(|n| n as usize)).collect();
-                let pvd = fem::vtk::PvdWriter::create(dir.join(format!("{role}-interface.pvd")))?;
-                series.push((role, faces, pvd));
-            }
+            let faces = match s.geometry {
+                Geometry::Mesh => s.faces.iter().map(|f| f.map(|n| n as usize)).collect(),
+                Geometry::Sphere => sphere_faces(),
+                Geometry::Plate | Geometry::None => continue,
+            };
+            let pvd = fem::vtk::PvdWriter::create(dir.join(format!("{role}-interface.pvd")))?;
+            series.push((role, faces, pvd));
         }
         Ok(Self {
             clock: FrameClock::new(every_s),
@@ -46,7 +79,11 @@ impl InterfaceVtk {
             let Some((_, state)) = states.iter().find(|(r, _)| r == role) else {
                 continue;
             };
-            write_interface_vtu(&pvd.dir().join(&name), state, faces)?;
+            if state.geometry == Geometry::Sphere {
+                write_interface_vtu(&pvd.dir().join(&name), &sphere_state(state), faces)?;
+            } else {
+                write_interface_vtu(&pvd.dir().join(&name), state, faces)?;
+            }
             pvd.push(time_s, &name)?;
         }
         Ok(())

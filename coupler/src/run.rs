@@ -109,13 +109,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         let target = w.target_angle_deg.map_or(String::new(), |t| format!(" (target {t} deg)"));
         if let Some(t) = &s.tip {
             let nm = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{:.4} nm", v * 1e9));
+            let newton = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4e} N"));
             println!(
-                "tip: meniscus height {} at the hold ({:.3e} s), {} at the end; probe force z {} at the hold, {:.4e} N at the end",
+                "tip: meniscus height {} at the hold ({:.3e} s), {} at the end; probe force z {} at the hold, {} at the end, {} over the hold (means)",
                 nm(t.meniscus_height_at_hold_m),
                 t.hold_time_s,
                 nm(Some(t.meniscus_height_final_m)),
-                t.probe_force_z_at_hold_n.map_or("n/a".to_string(), |f| format!("{f:.4e} N")),
-                t.probe_force_z_final_n
+                newton(t.probe_force_z_at_hold_n),
+                newton(t.probe_force_z_final_n),
+                newton(t.probe_force_z_mean_after_hold_n),
             );
         }
         println!(
@@ -447,21 +449,25 @@ fn attached_watch(run_id: &str, role: Role) -> ipc::Watch {
     })
 }
 
+/// What the stepping loop returns: steps, iterations, wall seconds, the
+/// wetting summary of a wetting scene and the probe-tip summary of a tip scene.
+type LoopOutcome = (
+    u64,
+    u64,
+    f64,
+    Option<crate::wetting::WettingSummary>,
+    Option<crate::tip::TipSummary>,
+);
+
 /// The stepping loop; returns (steps, iterations, wall seconds, the
-/// wetting summary of a wetting scene).
+/// wetting summary of a wetting scene, the tip summary of a tip scene).
 fn step_loop(
     coupling: &mut Coupling,
     plan: &Plan,
     args: &RunArgs,
     out: &mut OutputDir,
     recorder: &mut Option<Recorder>,
-) -> anyhow::Result<(
-    u64,
-    u64,
-    f64,
-    Option<crate::wetting::WettingSummary>,
-    Option<crate::tip::TipSummary>,
-)> {
+) -> anyhow::Result<LoopOutcome> {
     let mut tracker = match &plan.bodies {
         interface::scene::Bodies::Wetting { wetting, .. } => Some(crate::wetting::WettingTracker::new(match wetting {
             interface::scene::Wetting::TargetAngle { degrees } => Some(*degrees),
@@ -496,7 +502,7 @@ fn step_loop(
         let ol = coupling.link(Role::Liquid).observables()?;
         let os = coupling.link(Role::Solid).observables()?;
         if let Some(t) = tracker.as_mut() {
-            t.observe(&ol, &os);
+            t.observe(&ol, &os, log.is_some());
         }
         let step = log.map(|l| l.0.step).unwrap_or(0);
         rec.record(

@@ -19,7 +19,8 @@ pub struct CheckArgs {
 /// Validates the scene, builds its meshes and prints the summary.
 pub fn run(args: &CheckArgs) -> Result<()> {
     let plan = Plan::from_file(&args.file)?;
-    let report = summarise(&plan)?;
+    let mut report = summarise(&plan)?;
+    report["time"]["limits_at_start"] = limits(&plan)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -77,10 +78,6 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
         TimeStep::Fixed(dt) => (json!(dt), json!((plan.time.end_time_s / dt).ceil() as u64)),
         TimeStep::Auto => (json!("auto"), serde_json::Value::Null),
     };
-    let limits = match plan.time.dt_s {
-        TimeStep::Auto => step_limits(plan)?,
-        TimeStep::Fixed(_) => serde_json::Value::Null,
-    };
     let wetting = match &plan.bodies {
         Bodies::Wetting {
             liquid, adhesion, wetting, ..
@@ -115,13 +112,14 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
             "scheme": plan.coupling.scheme,
             "acceleration": plan.coupling.acceleration,
         },
-        "time": {"dt_s": dt, "end_time_s": plan.time.end_time_s, "steps": steps, "limits_at_start": limits},
+        "time": {"dt_s": dt, "end_time_s": plan.time.end_time_s, "steps": steps},
         "estimated_memory_bytes": plan.estimated_memory_bytes(),
     }))
 }
 
 /// What limits the automatic step at the start (`time.dt_s = "auto"`):
-/// both participants built through their builders, as a run builds them.
+/// both participants built through their builders, as a run builds them
+/// (`scene check` itself, not [`summarise`], which the scene fuzzing calls).
 /// Infinite limits (none applies) are null.
 #[cfg(feature = "solvers")]
 fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
@@ -144,6 +142,21 @@ fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
         "safety_factor": plan.time.safety_factor,
         "coupling_dt_s": finite(coupling * plan.time.safety_factor),
     }))
+}
+
+/// The step limits of an automatic step (null for a fixed one).
+#[cfg(feature = "solvers")]
+fn limits(plan: &Plan) -> Result<serde_json::Value> {
+    match plan.time.dt_s {
+        TimeStep::Auto => step_limits(plan),
+        TimeStep::Fixed(_) => Ok(serde_json::Value::Null),
+    }
+}
+
+/// Without the solver libraries the participants cannot be built.
+#[cfg(not(feature = "solvers"))]
+fn limits(_plan: &Plan) -> Result<serde_json::Value> {
+    Ok(serde_json::Value::Null)
 }
 
 /// Without the solver libraries the meshes cannot be built.

@@ -92,10 +92,13 @@ impl WettingTracker {
         }
     }
 
-    /// Takes one recorded step's observables of both sides.
-    pub fn observe(&mut self, liquid: &Observables, solid: &Observables) {
+    /// Takes one recorded step's observables of both sides; `balance`:
+    /// whether the forces enter the imbalances (not the initial state, before
+    /// the solid has evaluated anything: a liquid that starts on a rigid
+    /// plate already feels it there).
+    pub fn observe(&mut self, liquid: &Observables, solid: &Observables, balance: bool) {
         let s = &mut self.summary;
-        if let (Some(fl), Some(fs)) = (vector(liquid, "adhesion_force"), vector(solid, "adhesion_force")) {
+        if let (true, Some(fl), Some(fs)) = (balance, vector(liquid, "adhesion_force"), vector(solid, "adhesion_force")) {
             let scale = liquid
                 .get("adhesion_force_abs_n")
                 .copied()
@@ -106,7 +109,7 @@ impl WettingTracker {
                 s.balance_samples += 1;
             }
         }
-        if let (Some(wl), Some(ws)) = (vector(liquid, "wetting_force"), vector(solid, "wetting_force")) {
+        if let (true, Some(wl), Some(ws)) = (balance, vector(liquid, "wetting_force"), vector(solid, "wetting_force")) {
             let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             if let Some(r) = relative_sum(wl, ws, norm(wl).max(norm(ws))) {
                 s.max_wetting_imbalance_rel = Some(s.max_wetting_imbalance_rel.unwrap_or(0.0).max(r));
@@ -171,8 +174,10 @@ mod tests {
             o.insert("contact_angle_deg".into(), 91.0);
             o
         };
-        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.0, 1.01], 2.0));
-        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.04, 1.0], 2.0));
+        // The initial state does not enter the balance.
+        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.0, 0.0], 2.0), false);
+        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.0, 1.01], 2.0), true);
+        t.observe(&side([0.0, 0.0, -1.0], 2.0), &side([0.0, 0.04, 1.0], 2.0), true);
         let s = t.finish();
         assert_eq!(s.balance_samples, 2);
         assert!((s.max_force_imbalance_rel - 0.02).abs() < 1e-12);

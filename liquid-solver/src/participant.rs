@@ -31,6 +31,17 @@
 //! price is energy: the model misses how the force changes along the
 //! surface within a step (see the README's *Time step*).
 //!
+//! # Several partners
+//! A rigid sphere may come with a support plate (the §4(c) probe tip over
+//! a film, `InterfaceState::partners`). Each partner is prepared and gets
+//! its own target-side rule; their tractions are applied and summed in the
+//! partner order, the wall model has one entry per partner and node, and a
+//! face's wetted fraction is that of either, w = 1 - (1 - w_1)(1 - w_2).
+//! The coupling step is also held to the approach limit
+//! ([`APPROACH_GAP_FRACTION`]). Against the sphere the observables add the
+//! meniscus on it, the sphere's shares of the adhesion and wetting forces,
+//! the probe force (minus their sum) and its impulse since the start.
+//!
 //! Reported per interface node: position, the solver's stored velocity
 //! (v^{n-1/2}) and the applied traction, as the area-weighted mean of the
 //! face-mean tractions of the faces around the node (Pa). `force` is the
@@ -181,7 +192,7 @@ pub struct LiquidParticipant {
     surface: SurfaceMesh,
     faces: Arc<[Face]>,
     state: InterfaceState,
-    checkpoint: Option<(LiquidState, InterfaceState, [f64; 4])>,
+    checkpoint: Option<(LiquidState, InterfaceState, [f64; 4], Vec3)>,
     pool: Option<rayon::ThreadPool>,
     /// Stable coupling step at the current state, s (module docs). A full
     /// element pass, so it is computed once per step (after it) and read
@@ -198,6 +209,12 @@ pub struct LiquidParticipant {
     /// The velocity of each partner of the last step (partner order; zero
     /// for a mesh and a fixed plate), m/s.
     partner_velocities: Vec<Vec3>,
+    /// The probe tip: the impulse the liquid received from the sphere since
+    /// t = 0, Σ_steps (F_adhesion + F_wetting) dt with the forces at each
+    /// coupling step's start, N s (zero for the other solids). Differences
+    /// of it give the mean force over any span of recorded steps, which
+    /// single samples do not: the surface nodes ring in the LJ well.
+    sphere_impulse: Vec3,
 }
 
 /// How far a surface node may close in on a partner within one coupling
@@ -296,6 +313,7 @@ impl LiquidParticipant {
             substep_dt_s: stable,
             approach_dt_s: f64::INFINITY,
             partner_velocities: Vec::new(),
+            sphere_impulse: Vec3::zeros(),
             solver,
             switch: law.as_ref().map(WettingSwitch::new),
             law,
@@ -408,6 +426,12 @@ impl LiquidParticipant {
             self.apply_partner_loads(partners)?;
             self.wall_model(partners)
         };
+        if let (SolidShape::Sphere { .. }, Some(sphere), Some(switch)) = (self.solid, partners.first(), &self.switch) {
+            let points = self.solver.surface_points_with(&self.rules[0]);
+            let t = sphere.tractions(&points)?;
+            let adhesion: Vec3 = t.iter().zip(&points).map(|(t, q)| t * q.da).sum();
+            self.sphere_impulse += (adhesion + self.sphere_wetting_force(partners, switch)) * dt;
+        }
         let n = substeps(dt, 1.0 / (self.bulk_dt_s.powi(-2) + model.stable_dt_s.powi(-2)).sqrt());
         self.substep_dt_s = dt / n as f64;
         self.solver.set_dt(self.substep_dt_s);
@@ -561,9 +585,7 @@ impl LiquidParticipant {
     fn tip_observables(&self, o: &mut Observables, sphere_force: Vec3, switch: &WettingSwitch, initial_top_z_m: f64) {
         let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
         let on_sphere = self.face_wetting(&self.partners[0], switch);
-        let others = self.combined_wetting(&self.partners[1..], switch);
-        let share = on_sphere.iter().zip(&others).map(|(s, p)| s.dw_dc * (1.0 - p.w));
-        let wetting = self.solver.wetting_force_of(share);
+        let wetting = self.sphere_wetting_force(&self.partners, switch);
         let probe = -(sphere_force + wetting);
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             o.insert(format!("sphere_adhesion_force_{axis}_n"), sphere_force[k]);
@@ -571,12 +593,23 @@ impl LiquidParticipant {
             o.insert(format!("probe_force_{axis}_n"), probe[k]);
         }
         let m = meniscus(x, faces, &self.edges, &on_sphere, self.solver.face_wetting(), Vec3::z());
+        o.insert("probe_impulse_z_n_s".into(), -self.sphere_impulse.z);
         o.insert("meniscus_z_m".into(), m.contact_line_height_m);
         o.insert("meniscus_height_m".into(), m.contact_line_height_m - initial_top_z_m);
         o.insert("meniscus_z_min_m".into(), m.contact_line_range_m[0]);
         o.insert("meniscus_z_max_m".into(), m.contact_line_range_m[1]);
         o.insert("sphere_wetted_area_m2".into(), m.wetted_area_m2);
         o.insert("sphere_contact_line_edges".into(), m.contact_line_edges as f64);
+    }
+
+    /// The sphere's share of the wetting forces on the liquid at the current
+    /// positions (the first partner; its part of the chain rule of the
+    /// combined fraction, [`Self::combined_wetting`]), N.
+    fn sphere_wetting_force(&self, partners: &[PreparedPartner], switch: &WettingSwitch) -> Vec3 {
+        let on_sphere = self.face_wetting(&partners[0], switch);
+        let others = self.combined_wetting(&partners[1..], switch);
+        let share = on_sphere.iter().zip(&others).map(|(s, p)| s.dw_dc * (1.0 - p.w));
+        self.solver.wetting_force_of(share)
     }
 
     /// The adhesion energy of the liquid against a rigid plate,
@@ -650,11 +683,13 @@ impl Participant for LiquidParticipant {
             self.solver.checkpoint(),
             self.state.clone(),
             [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s],
+            self.sphere_impulse,
         ));
     }
 
     fn restore_checkpoint(&mut self) {
-        let (s, i, dt) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
+        let (s, i, dt, impulse) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
+        self.sphere_impulse = *impulse;
         self.solver.restore(s.clone()).expect("checkpoint of this solver");
         self.state.assign(i);
         [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s] = *dt;

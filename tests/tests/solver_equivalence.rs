@@ -66,3 +66,33 @@ fn elastic_substrate_ipc_equals_in_process_and_replays() {
 fn rigid_plate_ipc_equals_in_process() {
     equivalent("scenes/coupling-rigid-plate.toml", "eq-plate");
 }
+
+/// The probe tip with the sphere held 0.3 nm above the film from the start,
+/// so that both rigid partners act on the liquid in every one of the steps.
+#[test]
+fn probe_tip_ipc_equals_in_process() {
+    let text = std::fs::read_to_string(repo().join("scenes/capillary-tip.toml")).unwrap();
+    let start = text.find("path = [").unwrap();
+    let end = start + text[start..].find("\n]").unwrap() + 2;
+    let held = format!("{}path = [[0.0, 0.0, 0.0, 10.0e-9]]{}", &text[..start], &text[end..])
+        .replace("center_m = [0.0, 0.0, 11.7e-9]", "center_m = [0.0, 0.0, 10.0e-9]");
+    let d = scratch("eq-tip-scene");
+    let scene = d.join("held-tip.toml");
+    std::fs::write(&scene, held).unwrap();
+    let d = equivalent(scene.to_str().unwrap(), "eq-tip");
+    // Both bodies act: the sphere's share of the solid's reaction and the
+    // probe force are not zero in the last recorded observables.
+    let obs = std::fs::read_to_string(d.join("mem/observables.csv")).unwrap();
+    let mut lines = obs.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let last: Vec<&str> = lines.last().unwrap().split(',').collect();
+    let get = |k: &str| -> f64 {
+        last[head.iter().position(|h| *h == k).unwrap_or_else(|| panic!("{k} missing"))]
+            .parse()
+            .unwrap()
+    };
+    assert!(get("solid.sphere_adhesion_force_z_n").abs() > 1e-10, "{obs}");
+    assert!(get("solid.support_adhesion_force_z_n").abs() > 1e-10);
+    assert!(get("liquid.probe_force_z_n").abs() > 1e-10);
+    assert!(get("liquid.sphere_wetted_area_m2") > 1e-18);
+}

@@ -1,0 +1,47 @@
+//! The §4(c) probe tip in full (0.1 ns at the automatic step, about 3.5
+//! thousand coupling steps: minutes, so ignored by default). Run it with
+//!
+//! ```text
+//! cargo test --release -p tests --test probe_tip -- --ignored
+//! ```
+//!
+//! It holds the README's figures with margins: the meniscus height on the
+//! tip when it stops (0.05 ns) and at the end, the climb after the stop,
+//! and the plots and ParaView frames the run writes.
+
+use tests::*;
+
+#[test]
+#[ignore = "the whole tip scene: about 3.5 thousand coupling steps (minutes)"]
+fn capillary_tip_climbs_after_the_stop() {
+    let d = scratch("probe-tip-full");
+    let out = d.join("run");
+    let scene = repo().join("scenes/capillary-tip.toml");
+    let o = coupler(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--in-process",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let tip = &s["tip"];
+    let f = |k: &str| tip[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {tip}"));
+    let (hold, end) = (f("meniscus_height_at_hold_m"), f("meniscus_height_final_m"));
+    println!(
+        "meniscus {hold:e} m at the stop, {end:e} m at the end; probe force {:e} N at the stop",
+        f("probe_force_z_at_hold_n")
+    );
+    // README: 2.66 nm at the stop, 3.55 nm at the end (30 nm film).
+    assert!((hold - 2.66e-9).abs() < 0.25e-9, "{tip}");
+    assert!((end - 3.55e-9).abs() < 0.3e-9, "{tip}");
+    assert!(end - hold > 0.5e-9, "the liquid keeps climbing after the stop: {tip}");
+    assert!(f("probe_force_z_mean_after_hold_n") < 0.0, "the meniscus pulls the tip down: {tip}");
+    for png in ["meniscus-height.png", "probe-force.png"] {
+        assert!(std::fs::metadata(out.join(png)).map(|m| m.len() > 1000).unwrap_or(false), "{png}");
+    }
+    let frames = std::fs::read_dir(out.join("vtk")).unwrap().count();
+    assert!(frames > 20, "{frames} VTK files");
+}
