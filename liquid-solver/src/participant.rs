@@ -104,8 +104,9 @@ struct WallModel {
     /// The substep the model's stiffness allows, 2 sqrt(m / k) over the
     /// nodes with k > 0, s (infinite for none).
     stable_dt_s: f64,
-    /// The model's forces at the latest positions, N, per entry of `nodes`
-    /// (kept between substeps: no allocation per substep).
+    /// The model's stiffness terms k e (e . (x - x0)) at the latest
+    /// positions, N, per entry of `nodes` (kept between substeps: no
+    /// allocation per substep).
     forces: Vec<Vec3>,
 }
 
