@@ -195,7 +195,7 @@ fn every_kind_behind_one_interface() {
     for (text, geometry, tolerance) in [
         (&spreading, Geometry::Mesh, 6e-3),
         (&plate, Geometry::Plate, 1e-12),
-        (&tip, Geometry::Sphere, f64::NAN),
+        (&tip, Geometry::Sphere, 1e-12),
     ] {
         let plan = Plan::from_toml_str(text, "test", &scenes()).unwrap();
         let mut p = SolidParticipant::from_plan(&plan).unwrap();
@@ -228,7 +228,14 @@ fn every_kind_behind_one_interface() {
                 "applied {applied:?}, reported {f:?} + {w:?}"
             );
         }
-        if tolerance.is_finite() {
+        if geometry == Geometry::Sphere {
+            // The tip, 2 nm above the film, does not reach the partner; its
+            // support plate under the film pulls as the rigid plate does.
+            let o = p.observables();
+            assert_eq!(o["sphere_adhesion_force_z_n"], 0.0);
+            assert_eq!(o["support_adhesion_force_z_n"], f.z);
+        }
+        {
             // The substrate is pulled up by what pulls the liquid down.
             println!("{geometry:?}: relative force error {:.2e}", (f.z + pull).abs() / pull.abs());
             assert!(
@@ -237,9 +244,6 @@ fn every_kind_behind_one_interface() {
                 -pull
             );
             assert!(f.xy().norm() <= 1e-3 * pull.abs(), "{f:?}");
-        } else {
-            // The tip, 4.9 nm above the film plane, does not reach the partner.
-            assert_eq!(f, Vec3::zeros());
         }
         p.restore_checkpoint();
         assert!(p.state().bitwise_eq(&before));
