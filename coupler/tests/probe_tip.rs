@@ -138,7 +138,10 @@ fn the_liquid_feels_sphere_and_plate_and_reports_the_probe_force() {
     close(liquid.state().force, sphere0 + plate0, "applied force");
 
     // The wetting of every face is the union of the two bodies' fractions
-    // at its centroid: w = 1 - (1 - w_sphere)(1 - w_plate).
+    // at its centroid: w = 1 - (1 - w_sphere)(1 - w_plate). No face of this
+    // film is within reach of both (4.5 nm apart against a 0.3 nm switch),
+    // so this holds each body's fraction on its faces; the product term
+    // itself is not exercised here (max(w_sphere, w_plate) passes too).
     let switch = adhesion.switch();
     let x = liquid.solver().positions();
     for (q, w) in liquid.solver().surface_faces().iter().zip(liquid.solver().face_wetting()) {
