@@ -19,7 +19,8 @@ pub struct CheckArgs {
 /// Validates the scene, builds its meshes and prints the summary.
 pub fn run(args: &CheckArgs) -> Result<()> {
     let plan = Plan::from_file(&args.file)?;
-    let report = summarise(&plan)?;
+    let mut report = summarise(&plan)?;
+    report["time"]["limits_at_start"] = limits(&plan)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -116,6 +117,48 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
     }))
 }
 
+/// What limits the automatic step at the start (`time.dt_s = "auto"`):
+/// both participants built through their builders, as a run builds them
+/// (`scene check` itself, not [`summarise`], which the scene fuzzing calls).
+/// Infinite limits (none applies) are null.
+#[cfg(feature = "solvers")]
+fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
+    use interface::participant::Participant;
+    let finite = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    let liquid = match plan.liquid() {
+        Some(_) => Some(liquid_solver::participant::LiquidParticipant::from_plan(plan).map_err(crate::solvers::liquid_error)?),
+        None => None,
+    };
+    let solid = solid_solver::participant::SolidParticipant::from_plan(plan).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let l = liquid.as_ref().map(|l| (l.stable_dt(), l.step_limits()));
+    let coupling = l.map_or(f64::INFINITY, |l| l.0).min(solid.stable_dt());
+    Ok(json!({
+        "liquid_wave_s": l.map(|l| finite(l.1.wave_s)),
+        "liquid_approach_s": l.map(|l| finite(l.1.approach_s)),
+        "liquid_bulk_substep_s": l.map(|l| finite(l.1.bulk_substep_s)),
+        "solid_s": finite(solid.sub_stable_dt_s()),
+        "solid_approach_s": finite(solid.approach_dt_s()),
+        "approach_gap_fraction": solid_solver::participant::APPROACH_GAP_FRACTION,
+        "safety_factor": plan.time.safety_factor,
+        "coupling_dt_s": finite(coupling * plan.time.safety_factor),
+    }))
+}
+
+/// The step limits of an automatic step (null for a fixed one).
+#[cfg(feature = "solvers")]
+fn limits(plan: &Plan) -> Result<serde_json::Value> {
+    match plan.time.dt_s {
+        TimeStep::Auto => step_limits(plan),
+        TimeStep::Fixed(_) => Ok(serde_json::Value::Null),
+    }
+}
+
+/// Without the solver libraries the participants cannot be built.
+#[cfg(not(feature = "solvers"))]
+fn limits(_plan: &Plan) -> Result<serde_json::Value> {
+    Ok(serde_json::Value::Null)
+}
+
 /// Without the solver libraries the meshes cannot be built.
 #[cfg(not(feature = "solvers"))]
 pub fn summarise(_plan: &Plan) -> Result<serde_json::Value> {
@@ -175,6 +218,21 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
         "  time:      dt {} s, end {:e} s, steps {}",
         t["dt_s"], plan.time.end_time_s, t["steps"]
     );
+    let m = &t["limits_at_start"];
+    if !m.is_null() {
+        let v = |k: &str| m[k].as_f64().map_or("none".to_string(), |x| format!("{x:.4e} s"));
+        println!(
+            "  dt limits: liquid wave bound {}, liquid approach {}, solid {}, solid approach {} (the tip's speed against {} of the LJ gap); first step = {} x the smallest = {}; liquid bulk substep {}",
+            v("liquid_wave_s"),
+            v("liquid_approach_s"),
+            v("solid_s"),
+            v("solid_approach_s"),
+            m["approach_gap_fraction"],
+            plan.time.safety_factor,
+            v("coupling_dt_s"),
+            v("liquid_bulk_substep_s"),
+        );
+    }
     println!(
         "  coupling:  {:?}, acceleration {:?}",
         plan.coupling.scheme, plan.coupling.acceleration
