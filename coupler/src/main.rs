@@ -8,6 +8,8 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod acceleration;
+#[cfg(feature = "solvers")]
+mod bench;
 mod fake;
 mod interface_vtk;
 
@@ -40,6 +42,9 @@ enum Command {
     Adhesion(probe::ProbeArgs),
     /// Run a co-simulation: spawn the two solvers, drive the coupling, record MCAP.
     Run(run::RunArgs),
+    /// Benchmark: error against wall time over scenes, meshes, steps and schemes; the stability table.
+    #[cfg(feature = "solvers")]
+    Bench(bench::BenchArgs),
     /// Inspect a recording: info, export (CSV, VTK), plot (PNG), drive (re-run one participant).
     Replay(replay::ReplayArgs),
     /// Serve a fake participant over iceoryx2 (tests).
@@ -80,6 +85,8 @@ fn main() -> ExitCode {
         None => run::run_embedded(DEFAULT_SCENE),
         Some(Command::Adhesion(args)) => probe::run(args),
         Some(Command::Run(args)) => run::run(args),
+        #[cfg(feature = "solvers")]
+        Some(Command::Bench(args)) => bench::run(args),
         Some(Command::ServeSolver(args)) => run::serve_solver(args),
         Some(Command::Replay(args)) => replay::run(args),
         Some(Command::FakeParticipant(args)) => fake::serve(args),

@@ -128,6 +128,21 @@ fn fmt(v: f64) -> String {
 /// Writes a PNG plot of `series` to `path`. With `log_log`, only positive
 /// values are drawn and both axes are logarithmic.
 pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series], log_log: bool) -> anyhow::Result<()> {
+    plot_with_legend(path, title, xlabel, ylabel, series, log_log, &[])
+}
+
+/// [`plot`] with a legend (one label and colour a line, top right) and a
+/// marker at every point (`coupler bench`'s work-precision plot). Without a
+/// legend there are no markers.
+pub fn plot_with_legend(
+    path: &Path,
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+    log_log: bool,
+    legend: &[(&str, [u8; 3])],
+) -> anyhow::Result<()> {
     let tx = |v: f64| if log_log { v.log10() } else { v };
     let pts: Vec<Vec<(f64, f64)>> = series
         .iter()
@@ -161,6 +176,15 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
             ymin -= d;
             ymax += d;
         }
+        if !legend.is_empty() {
+            // Room for the markers at the edges and for the legend above the data.
+            let (dx, dy) = (0.05 * (xmax - xmin), ymax - ymin);
+            xmin -= dx;
+            xmax += dx;
+            ymin -= 0.05 * dy;
+            let rows = (11 * legend.len() + 8) as f64 / (H - MT - MB) as f64;
+            ymax += dy * (0.05 + rows.min(0.6)) / (1.0 - rows.min(0.6));
+        }
         let sx = |x: f64| x0 + (x - xmin) / (xmax - xmin) * (x1 - x0);
         let sy = |y: f64| y0 - (y - ymin) / (ymax - ymin) * (y0 - y1);
         for (s, p) in series.iter().zip(&pts) {
@@ -170,6 +194,13 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
             if p.len() == 1 {
                 c.line(sx(p[0].0) - 2.0, sy(p[0].1), sx(p[0].0) + 2.0, sy(p[0].1), s.colour);
             }
+            if !legend.is_empty() {
+                for &(x, y) in p {
+                    let (x, y) = (sx(x), sy(y));
+                    c.line(x - 4.0, y - 4.0, x + 4.0, y + 4.0, s.colour);
+                    c.line(x - 4.0, y + 4.0, x + 4.0, y - 4.0, s.colour);
+                }
+            }
         }
         let un = |v: f64| if log_log { 10f64.powf(v) } else { v };
         c.text(ML - 4, H - MB + 8, &fmt(un(xmin)), 1);
@@ -177,6 +208,12 @@ pub fn plot(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Seri
         c.text(W - MR - 6 * xs.len(), H - MB + 8, &xs, 1);
         c.text(4, H - MB - 8, &fmt(un(ymin)), 1);
         c.text(4, MT, &fmt(un(ymax)), 1);
+    }
+    for (i, (label, colour)) in legend.iter().enumerate() {
+        let y = MT + 4 + 11 * i;
+        let x = W - MR - 6 * label.len() - 24;
+        c.line(x as f64, y as f64 + 3.0, x as f64 + 14.0, y as f64 + 3.0, *colour);
+        c.text(x + 18, y, label, 1);
     }
     let xl = if log_log { format!("{xlabel} (log)") } else { xlabel.to_string() };
     c.text(ML + (W - ML - MR) / 2 - 6 * xl.len(), H - 30, &xl, 2);

@@ -36,6 +36,9 @@ pub struct RunArgs {
     /// Simulated end time, s (default: the scene's `time.end_time_s`).
     #[arg(long)]
     pub end_time: Option<f64>,
+    /// Coupling time step, s, or "auto", overriding the scene's `time.dt_s`.
+    #[arg(long, value_parser = parse_time_step)]
+    pub dt: Option<TimeStep>,
     /// Run both participants inside the coupler process (in-memory transport).
     #[arg(long)]
     pub in_process: bool,
@@ -225,6 +228,7 @@ impl RunArgs {
     pub fn overrides(&self) -> Overrides {
         Overrides {
             end_time_s: self.end_time,
+            dt_s: self.dt,
             threads: self.threads,
             peer_timeout_s: self.peer_timeout,
             scheme: self.scheme.clone(),
@@ -232,6 +236,17 @@ impl RunArgs {
             record_every: self.record_every,
             ..Default::default()
         }
+    }
+}
+
+/// `--dt`: a number of seconds or "auto" (the range is the key's check).
+fn parse_time_step(s: &str) -> Result<TimeStep, String> {
+    match s {
+        "auto" => Ok(TimeStep::Auto),
+        _ => s
+            .parse::<f64>()
+            .map(TimeStep::Fixed)
+            .map_err(|_| format!("expected a number of seconds or \"auto\", found {s:?}")),
     }
 }
 

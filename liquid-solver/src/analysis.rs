@@ -222,6 +222,60 @@ pub fn free_drop_normal_mode(l: u32, ohnesorge: f64) -> Option<Complex<f64>> {
     None
 }
 
+/// The analytic references of a free drop's l = 2 oscillation, for the
+/// oscillating-drop validation: Rayleigh's period `T = 2 pi / sqrt(8 gamma /
+/// (rho R^3))`, Lamb's decay rate `beta = 5 nu / R^2` and the exact linear
+/// normal mode of the viscous drop ([`free_drop_normal_mode`]), which Lamb's
+/// rate approximates for Oh -> 0. The standalone run and `coupler bench`
+/// both compare their fits ([`fit_damped_oscillation`]) with these.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OscillationReference {
+    /// Ohnesorge number `mu / sqrt(rho gamma R)`.
+    pub ohnesorge: f64,
+    /// Rayleigh's l = 2 period, s.
+    pub rayleigh_period_s: f64,
+    /// Lamb's l = 2 amplitude decay rate, 1/s.
+    pub lamb_decay_rate_per_s: f64,
+    /// The viscous normal mode's (period s, decay rate 1/s); None where it
+    /// is overdamped.
+    pub normal_mode: Option<(f64, f64)>,
+}
+
+impl OscillationReference {
+    /// The references for surface tension `gamma` (N/m), viscosity `mu`
+    /// (Pa s), density `rho` (kg/m^3) and radius `r` (m).
+    pub fn new(gamma: f64, mu: f64, rho: f64, r: f64) -> Self {
+        let unit = (gamma / (rho * r.powi(3))).sqrt();
+        let ohnesorge = mu / (rho * gamma * r).sqrt();
+        Self {
+            ohnesorge,
+            rayleigh_period_s: 2.0 * std::f64::consts::PI / (8.0 * gamma / (rho * r.powi(3))).sqrt(),
+            lamb_decay_rate_per_s: 5.0 * mu / (rho * r * r),
+            normal_mode: free_drop_normal_mode(2, ohnesorge).map(|s| (2.0 * std::f64::consts::PI / (s.im * unit), -s.re * unit)),
+        }
+    }
+
+    /// The fitted period against Rayleigh's, relative.
+    pub fn period_error(&self, fit: &DampedFit) -> f64 {
+        fit.period_s() / self.rayleigh_period_s - 1.0
+    }
+
+    /// The fitted decay rate against Lamb's, relative.
+    pub fn decay_error(&self, fit: &DampedFit) -> f64 {
+        fit.decay_rate_per_s / self.lamb_decay_rate_per_s - 1.0
+    }
+
+    /// The fitted period against the normal mode's, relative.
+    pub fn period_error_vs_normal_mode(&self, fit: &DampedFit) -> Option<f64> {
+        self.normal_mode.map(|(t, _)| fit.period_s() / t - 1.0)
+    }
+
+    /// The fitted decay rate against the normal mode's, relative.
+    pub fn decay_error_vs_normal_mode(&self, fit: &DampedFit) -> Option<f64> {
+        self.normal_mode.map(|(_, b)| fit.decay_rate_per_s / b - 1.0)
+    }
+}
+
 /// `i_{l+1}(z) / i_l(z)` for the modified spherical Bessel functions, by the
 /// continued fraction of the recurrence `i_l - i_{l+2} = (2l+3)/z i_{l+1}`:
 /// `r_l = 1 / ((2l+3)/z + r_{l+1})`, evaluated backwards from a depth well

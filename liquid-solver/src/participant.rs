@@ -166,6 +166,9 @@ pub struct LiquidParticipant {
     /// The bulk substep of the last coupling step (the bulk's and the LJ
     /// wall's limits together), s; the bulk's stable step before the first.
     substep_dt_s: f64,
+    /// The axis of an l = 2 shape perturbation, for the axial deformation
+    /// observable (the oscillating drop's signal); None for an unperturbed drop.
+    deformation_axis: Option<Vec3>,
 }
 
 fn participant_error(e: LiquidError) -> ParticipantError {
@@ -195,6 +198,7 @@ impl LiquidParticipant {
         };
         let mut p = Self::new(build.solver()?, law);
         p.solid = solid;
+        p.deformation_axis = (build.l2_perturbation != 0.0).then_some(build.perturbation_axis);
         // A rigid plate is known before the first step: its wetting and
         // energy ledger hold from step 0 on.
         if let (SolidShape::RigidPlate(point, normal), Some(law), Some(switch)) = (p.solid, &p.law, &p.switch) {
@@ -233,6 +237,7 @@ impl LiquidParticipant {
             faces,
             checkpoint: None,
             pool: None,
+            deformation_axis: None,
         };
         p.gather();
         p
@@ -502,6 +507,11 @@ impl Participant for LiquidParticipant {
         o.insert("lowest_z_m".into(), zmin);
         o.insert("stable_dt_s".into(), self.stable_dt_s);
         o.insert("substep_dt_s".into(), self.substep_dt_s);
+        if let Some(axis) = &self.deformation_axis {
+            // The standalone run's oscillation signal (`crate::run`).
+            let (v, _, m) = crate::diagnostics::volume_moments(x, &self.solver.mesh().elements);
+            o.insert("axial_deformation_m".into(), crate::diagnostics::axial_deformation(&m, v, axis));
+        }
         if let Some((p0, e)) = self.plane() {
             let m = measure(x, faces, &self.edges, self.solver.face_wetting(), p0, e);
             o.insert("contact_angle_deg".into(), m.contact_angle_deg);

@@ -16,7 +16,7 @@
 //! A step-guard failure still writes the last frame, the CSV so far and a
 //! summary with `"status": "unstable"` before the error is returned.
 
-use crate::analysis::{fit_damped_oscillation, free_drop_normal_mode, DampedFit};
+use crate::analysis::{fit_damped_oscillation, DampedFit, OscillationReference};
 use crate::build::{compressible_laplace_radius, LiquidBuild};
 use crate::diagnostics::{axial_deformation, diagnostics, volume_moments, Diagnostics};
 use crate::error::LiquidError;
@@ -261,49 +261,37 @@ fn young_laplace_figures(run: &LiquidBuild, solver: &LiquidSolver, first: &Diagn
     m
 }
 
-/// The oscillating-drop figures: fitted l = 2 period and decay against
-/// Rayleigh `T = 2 pi / sqrt(8 gamma / (rho R^3))` and Lamb `beta = 5 nu / R^2`,
-/// with the final equal-volume radius R and the final mean density rho = M / V,
-/// and against the exact linear normal mode of the viscous drop
-/// ([`free_drop_normal_mode`]), which Lamb's rate approximates for Oh -> 0.
+/// The oscillating-drop figures: the fitted l = 2 period and decay against
+/// the analytic references ([`OscillationReference`]: Rayleigh, Lamb, the
+/// viscous normal mode), with the final equal-volume radius R and the final
+/// mean density rho = M / V.
 fn oscillation_figures(run: &LiquidBuild, solver: &LiquidSolver, last: &Diagnostics, fit: Option<&DampedFit>) -> Map<String, Value> {
     let gamma = run.config.capillarity.gamma_gl_n_per_m;
     let mu = run.config.material.viscosity_pa_s;
     let r = last.equivalent_radius_m();
     let rho = solver.total_mass_kg() / last.volume_m3;
-    let rayleigh = 2.0 * PI / (8.0 * gamma / (rho * r.powi(3))).sqrt();
-    let lamb = 5.0 * mu / (rho * r * r);
+    let reference = OscillationReference::new(gamma, mu, rho, r);
     let mut m = Map::new();
-    let oh = mu / (rho * gamma * r).sqrt();
     m.insert("l2_perturbation".into(), json!(run.l2_perturbation));
-    m.insert("ohnesorge".into(), json!(oh));
-    m.insert("rayleigh_period_s".into(), json!(rayleigh));
-    m.insert("lamb_decay_rate_per_s".into(), json!(lamb));
-    // The exact linear normal mode of the viscous (incompressible) drop.
-    let unit = (gamma / (rho * r.powi(3))).sqrt();
-    let mode = free_drop_normal_mode(2, oh);
-    if let Some(s) = mode {
-        m.insert("normal_mode_period_s".into(), json!(2.0 * PI / (s.im * unit)));
-        m.insert("normal_mode_decay_rate_per_s".into(), json!(-s.re * unit));
+    m.insert("ohnesorge".into(), json!(reference.ohnesorge));
+    m.insert("rayleigh_period_s".into(), json!(reference.rayleigh_period_s));
+    m.insert("lamb_decay_rate_per_s".into(), json!(reference.lamb_decay_rate_per_s));
+    if let Some((period, decay)) = reference.normal_mode {
+        m.insert("normal_mode_period_s".into(), json!(period));
+        m.insert("normal_mode_decay_rate_per_s".into(), json!(decay));
     }
     match fit {
         Some(f) => {
             m.insert("period_s".into(), json!(f.period_s()));
             m.insert("decay_rate_per_s".into(), json!(f.decay_rate_per_s));
-            m.insert("period_error".into(), json!(f.period_s() / rayleigh - 1.0));
-            m.insert("decay_error".into(), json!(f.decay_rate_per_s / lamb - 1.0));
+            m.insert("period_error".into(), json!(reference.period_error(f)));
+            m.insert("decay_error".into(), json!(reference.decay_error(f)));
             m.insert("fit_amplitude_m".into(), json!(f.amplitude));
             m.insert("fit_offset_m".into(), json!(f.offset));
             m.insert("fit_relative_rms_residual".into(), json!(f.relative_rms_residual));
-            if let Some(s) = mode {
-                m.insert(
-                    "period_error_vs_normal_mode".into(),
-                    json!(f.period_s() * s.im * unit / (2.0 * PI) - 1.0),
-                );
-                m.insert(
-                    "decay_error_vs_normal_mode".into(),
-                    json!(f.decay_rate_per_s / (-s.re * unit) - 1.0),
-                );
+            if let (Some(p), Some(d)) = (reference.period_error_vs_normal_mode(f), reference.decay_error_vs_normal_mode(f)) {
+                m.insert("period_error_vs_normal_mode".into(), json!(p));
+                m.insert("decay_error_vs_normal_mode".into(), json!(d));
             }
         }
         None => {
