@@ -4,9 +4,9 @@
 //! the scene file read by `Plan::from_file_with` with the command-line
 //! overrides (`--dt`, `--end-time`, `--scheme`, `--acceleration`,
 //! `--record-every`, `--threads`), the same participants, coupling loop and
-//! recording. A mesh other than the scene's is a copy of the scene file with
-//! `liquid.mesh` changed (and its VTK frames off), written under `runs/`;
-//! the spreading scene has its own files for meshes 2 and 3.
+//! recording. Each scene runs from a copy under `runs/` with `liquid.mesh`
+//! set, VTK frames off and `output.every_s` left out (the spreading scene
+//! has its own files for meshes 2 and 3).
 //!
 //! **The sweep** (`coupler bench --out DIR`, `--quick` for the CI subset):
 //! each scene, mesh and coupling scheme at the seed's 5 fs and at the
@@ -22,11 +22,11 @@
 //!   against the viscous normal mode in the detail column;
 //! * equilibrium on a plate and spreading: the largest relative difference
 //!   of the contact-radius curve from the finest serial-explicit run of the
-//!   same mesh (5 fs; the estimate times 0.5 in the quick sweep of the
-//!   spreading scene), interpolated at this run's recorded times, from 0.5 ps on
-//!   (the drop touches there). The radius jumps when a ring of faces joins
-//!   the contact line; a time within one coupling step of such a jump of the
-//!   5 fs curve is left out (counted in the detail column), since there the
+//!   same mesh (5 fs where the sweep has it, else the smallest step of its
+//!   list, see `sweep`), interpolated at this run's recorded times, from
+//!   0.5 ps on (the drop touches there). The radius jumps when a ring of
+//!   faces joins the contact line; a time within one recorded step of such a
+//!   jump of the reference curve is left out (counted in the detail column), since there the
 //!   two curves differ by when within the step the ring joined.
 //!
 //! Writes `bench.csv`, `bench.md` and `work-precision.png` (error against
@@ -704,6 +704,11 @@ fn num(v: f64) -> String {
     }
 }
 
+/// A line of the work-precision plot: scene, mesh, scheme.
+type LineKey = (Kind, u8, Scheme);
+/// A line's label, colour, wall times (s) and errors.
+type Line = (String, [u8; 3], Vec<f64>, Vec<f64>);
+
 /// Writes bench.csv, bench.md and work-precision.png.
 fn write_sweep(out: &Path, rows: &[Row], quick: bool, total_s: f64) -> anyhow::Result<()> {
     let mut csv = String::from("scene,mesh,scheme,dt,dt_s,estimate_s,end_time_s,status,steps,iterations,wall_s,error,measure,detail\n");
@@ -770,7 +775,7 @@ fn write_sweep(out: &Path, rows: &[Row], quick: bool, total_s: f64) -> anyhow::R
 
     // One line per scene, mesh and scheme, through its steps in order of wall time.
     const COLOURS: [[u8; 3]; 4] = [[31, 119, 180], [214, 39, 40], [44, 160, 44], [148, 103, 189]];
-    let mut groups: Vec<((Kind, u8, Scheme), Vec<(f64, f64)>)> = Vec::new();
+    let mut groups: Vec<(LineKey, Vec<(f64, f64)>)> = Vec::new();
     for r in rows.iter().filter(|r| r.status == "ok" && r.error > 0.0 && r.wall_s > 0.0) {
         let key = (r.setting.kind, r.setting.mesh, r.setting.scheme);
         match groups.iter_mut().find(|(k, _)| *k == key) {
@@ -778,7 +783,7 @@ fn write_sweep(out: &Path, rows: &[Row], quick: bool, total_s: f64) -> anyhow::R
             None => groups.push((key, vec![(r.wall_s, r.error)])),
         }
     }
-    let data: Vec<(String, [u8; 3], Vec<f64>, Vec<f64>)> = groups
+    let data: Vec<Line> = groups
         .into_iter()
         .map(|((k, m, sc), mut v)| {
             v.sort_by(|a, b| a.0.total_cmp(&b.0));

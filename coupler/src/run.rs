@@ -234,7 +234,6 @@ impl RunArgs {
             scheme: self.scheme.clone(),
             acceleration: self.acceleration.clone(),
             record_every: self.record_every,
-            ..Default::default()
         }
     }
 }
