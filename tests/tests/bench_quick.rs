@@ -6,7 +6,10 @@
 //! closer to the finest run), the oscillating drop's period and the
 //! ellipsoid's radius sit where the analysis puts them.
 //!
-//!   cargo test --release -p tests --test bench_quick -- --nocapture
+//!   cargo test -p tests --test bench_quick -- --nocapture
+//!
+//! (With `--release` the test runs the binaries of `target/release`, which
+//! it does not build: `cargo build --release -p coupler` first.)
 
 use tests::*;
 
