@@ -232,6 +232,14 @@ pub struct LiquidParticipant {
 /// steps of 10 and 20 fs ran through.
 pub const APPROACH_GAP_FRACTION: f64 = 0.04;
 
+/// Nodes nearer a partner than this many equilibrium gaps are in its well:
+/// there the wall's linear model holds them over the substeps, and their own
+/// velocity (they ring in the well) does not limit the coupling step; only a
+/// moving partner's approach to them does. Counting their ringing cut the
+/// default spreading scene's step from 60 fs to 12-37 fs, where the 60 fs run
+/// already follows the 5 fs one to 9e-4 in contact radius.
+pub const APPROACH_WELL_GAPS: f64 = 2.0;
+
 fn participant_error(e: LiquidError) -> ParticipantError {
     match e {
         LiquidError::Unstable(_) => ParticipantError::Unstable(e.to_string()),
@@ -459,7 +467,8 @@ impl LiquidParticipant {
     /// With partners, the coupling step is also held to the approach limit
     /// ([`APPROACH_GAP_FRACTION`] of the equilibrium gap over the fastest
     /// closing speed of a surface node within the cutoff of a partner,
-    /// relative to that partner's velocity).
+    /// relative to that partner's velocity; for a node in the partner's well,
+    /// [`APPROACH_WELL_GAPS`], the partner's own approach alone).
     fn update_stable_dt(&mut self) {
         let bulk = self.solver.stable_time_step();
         self.bulk_dt_s = bulk.dt_s;
@@ -498,7 +507,13 @@ impl LiquidParticipant {
                 .iter()
                 .filter_map(|&n| {
                     let (g, e) = partner.gap(x[n])?;
-                    (g < cutoff).then(|| -(v[n] - vp).dot(&e))
+                    if g >= cutoff {
+                        None
+                    } else if g < APPROACH_WELL_GAPS * gap_eq {
+                        Some(vp.dot(&e))
+                    } else {
+                        Some(-(v[n] - vp).dot(&e))
+                    }
                 })
                 .fold(0.0, f64::max);
             if closing > 0.0 {
