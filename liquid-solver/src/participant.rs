@@ -232,12 +232,15 @@ pub struct LiquidParticipant {
 /// steps of 10 and 20 fs ran through.
 pub const APPROACH_GAP_FRACTION: f64 = 0.04;
 
-/// Nodes nearer a partner than this many equilibrium gaps are in its well:
-/// there the wall's linear model holds them over the substeps, and their own
-/// velocity (they ring in the well) does not limit the coupling step; only a
-/// moving partner's approach to them does. Counting their ringing cut the
-/// default spreading scene's step from 60 fs to 12-37 fs, where the 60 fs run
-/// already follows the 5 fs one to 9e-4 in contact radius.
+/// Nodes nearer a meshed partner than this many equilibrium gaps are in its
+/// well: there the wall's linear model holds them over the substeps, and
+/// their own velocity (they ring in the well) does not limit the coupling
+/// step. Counting their ringing cut the default spreading scene's step on
+/// the elastic copper from 60 fs to 12-37 fs, where the automatic step
+/// follows the 5 fs run to 8.4e-4 in contact radius with them left out.
+/// Rigid partners keep counting them: on the probe tip, leaving them out
+/// moved the mean probe force after the stop from -1.63 nN to -0.13 nN
+/// against -1.41 nN at a fixed 10 fs.
 pub const APPROACH_WELL_GAPS: f64 = 2.0;
 
 fn participant_error(e: LiquidError) -> ParticipantError {
@@ -467,8 +470,8 @@ impl LiquidParticipant {
     /// With partners, the coupling step is also held to the approach limit
     /// ([`APPROACH_GAP_FRACTION`] of the equilibrium gap over the fastest
     /// closing speed of a surface node within the cutoff of a partner,
-    /// relative to that partner's velocity; for a node in the partner's well,
-    /// [`APPROACH_WELL_GAPS`], the partner's own approach alone).
+    /// relative to that partner's velocity; for a node in a meshed partner's
+    /// well, [`APPROACH_WELL_GAPS`], the partner's own approach alone).
     fn update_stable_dt(&mut self) {
         let bulk = self.solver.stable_time_step();
         self.bulk_dt_s = bulk.dt_s;
@@ -501,6 +504,7 @@ impl LiquidParticipant {
             let law = partner.law();
             let (gap_eq, cutoff) = (equilibrium_gap_truncated(law), law.cutoff_m);
             let vp = self.partner_velocities.get(k).copied().unwrap_or_else(Vec3::zeros);
+            let meshed = matches!(partner, PreparedPartner::Mesh(_));
             let closing = self
                 .surface
                 .nodes
@@ -509,7 +513,7 @@ impl LiquidParticipant {
                     let (g, e) = partner.gap(x[n])?;
                     if g >= cutoff {
                         None
-                    } else if g < APPROACH_WELL_GAPS * gap_eq {
+                    } else if meshed && g < APPROACH_WELL_GAPS * gap_eq {
                         Some(vp.dot(&e))
                     } else {
                         Some(-(v[n] - vp).dot(&e))
