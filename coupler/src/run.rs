@@ -485,7 +485,10 @@ fn step_loop(
     // The drop on a plane: not the probe tip, whose liquid has no contact
     // line on a plane (its measures are the tip summary's).
     let mut tracker = match &plan.bodies {
-        interface::scene::Bodies::Wetting { substrate, .. } if matches!(substrate, interface::scene::SubstratePlan::RigidSphere(_)) => None,
+        interface::scene::Bodies::Wetting {
+            substrate: interface::scene::SubstratePlan::RigidSphere(_),
+            ..
+        } => None,
         interface::scene::Bodies::Wetting { wetting, .. } => Some(crate::wetting::WettingTracker::new(match wetting {
             interface::scene::Wetting::TargetAngle { degrees } => Some(*degrees),
             interface::scene::Wetting::Tension { .. } => None,
