@@ -64,11 +64,14 @@ pub enum PreparedPartner {
 /// attraction times the piece's area (see [`PreparedPartner::target_quadrature`]).
 pub const TARGET_TOLERANCE: f64 = 1e-3;
 
-/// Most halvings of a target fan triangle's sides (at most 4^3 = 64 pieces
-/// each). Deeper cuts bought nothing on the default spreading run: at 5 the
-/// action-reaction imbalance over 2 ps was 2.970e-3 against 2.976e-3 at 3,
-/// for 2.25 times the cost.
-pub const TARGET_MAX_DEPTH: u32 = 3;
+/// Most halvings of a target fan triangle's sides (at most 4^2 = 16 pieces
+/// each). Deeper cuts bought nothing on the default spreading run: at 5 fs
+/// over its first 200 steps the action-reaction imbalance had median
+/// 2.27e-4 (90th percentile 4.7e-4) at depth 2 against 2.41e-4 (7.3e-4) at
+/// 3, the contact radius moved by 4e-5, and an exchange cost 0.69 times
+/// as much; at depth 1 the median rose to 3.2e-3. (Earlier, at 5 against
+/// 3: 2.970e-3 against 2.976e-3 over 2 ps for 2.25 times the cost.)
+pub const TARGET_MAX_DEPTH: u32 = 2;
 
 impl PreparedPartner {
     /// Prepares `partner` for the law `law` (validated).

@@ -319,6 +319,8 @@ thread_local! {
     /// The candidate faces of [`PartnerMesh::closest`], kept per thread (it
     /// runs for every quadrature point the target side tries).
     static CLOSEST_BUF: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// The candidates with their distance bounds, sorted nearest first.
+    static CLOSEST_ORDER: std::cell::RefCell<Vec<(f64, u32)>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The closest point of a partner surface to a point ([`PartnerMesh::closest`]).
@@ -574,8 +576,6 @@ impl PartnerMesh {
     }
 
     fn closest_reduced(&self, xr: Vec3, buf: &mut Vec<u32>) -> Option<ClosestPoint> {
-        // The faces in any order: among equally near faces the lowest index
-        // wins, as if they were visited in ascending order (no sort needed).
         match &self.grid {
             Some(grid) => grid.candidates_unsorted(xr, self.rc + self.max_radius, buf),
             None => {
@@ -583,35 +583,50 @@ impl PartnerMesh {
                 buf.extend(0..self.faces.len() as u32);
             }
         }
-        // (distance, closest point, normal of the polygon it lies on, face), reduced.
-        let mut best: Option<(f64, Vec3, Vec3, u32)> = None;
-        for &fi in buf.iter() {
-            let face = &self.faces[fi as usize];
-            let r = self.rc + face.radius;
-            if (xr - face.centre).norm_squared() >= r * r {
-                continue;
-            }
-            // No point of a face is nearer than its bounding sphere: a face
-            // that cannot beat the best so far is skipped (the margin, in
-            // units of sigma, keeps round-off from changing the result).
-            if best.is_some_and(|b| (xr - face.centre).norm() - face.radius >= b.0 + 1e-9) {
-                continue;
-            }
-            let mut offer = |p: Vec3, n: Vec3, edges: &[Edge]| {
-                let (d, y) = closest_on_polygon(p, n, edges, xr);
-                if best.is_none_or(|b| d < b.0 || (d == b.0 && fi < b.3)) {
-                    best = Some((d, y, n, fi));
+        // The faces within reach, nearest bounding sphere first: no point of
+        // a face is nearer than |x - centre| - radius, so once that bound
+        // exceeds the best distance so far (by a margin, in units of sigma,
+        // that keeps round-off from changing the result) no later face can
+        // win, and the rest are skipped. Among equally near faces the lowest
+        // index wins, as if all were visited in ascending order.
+        CLOSEST_ORDER.with_borrow_mut(|order| {
+            order.clear();
+            order.extend(buf.iter().filter_map(|&fi| {
+                let face = &self.faces[fi as usize];
+                let r = self.rc + face.radius;
+                let c2 = (xr - face.centre).norm_squared();
+                (c2 < r * r).then(|| (c2.sqrt() - face.radius, fi))
+            }));
+            order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // (distance, closest point, normal of the polygon it lies on, face), reduced.
+            let mut best: Option<(f64, Vec3, Vec3, u32)> = None;
+            for &(bound, fi) in order.iter() {
+                if best.is_some_and(|b| bound >= b.0 + 1e-9) {
+                    break;
                 }
-            };
-            match &face.quad {
-                Some(q) => offer(q.p, q.n, &q.edges),
-                None => {
-                    for tri in &face.tris[..face.n_tris] {
-                        offer(tri.p, tri.n, &tri.edges);
+                let face = &self.faces[fi as usize];
+                let mut offer = |p: Vec3, n: Vec3, edges: &[Edge]| {
+                    let (d, y) = closest_on_polygon(p, n, edges, xr);
+                    if best.is_none_or(|b| d < b.0 || (d == b.0 && fi < b.3)) {
+                        best = Some((d, y, n, fi));
+                    }
+                };
+                match &face.quad {
+                    Some(q) => offer(q.p, q.n, &q.edges),
+                    None => {
+                        for tri in &face.tris[..face.n_tris] {
+                            offer(tri.p, tri.n, &tri.edges);
+                        }
                     }
                 }
             }
-        }
+            self.closest_result(xr, best)
+        })
+    }
+
+    /// The [`ClosestPoint`] of the search's best (distance, point, polygon
+    /// normal, face), reduced; `None` beyond the cutoff.
+    fn closest_result(&self, xr: Vec3, best: Option<(f64, Vec3, Vec3, u32)>) -> Option<ClosestPoint> {
         let (d, y, n, fi) = best?;
         if !(d > 0.0 && d < self.rc) {
             return None;
