@@ -84,6 +84,19 @@ pub struct FaceWetting {
     pub dw_dc: Vec3,
 }
 
+impl FaceWetting {
+    /// The face wetted by this partner or by `other`: the dry fractions
+    /// multiply, w = 1 - (1 - w_1)(1 - w_2), and the gradient follows by the
+    /// product rule, dw/dc = dw_1/dc (1 - w_2) + dw_2/dc (1 - w_1). Smooth
+    /// where max(w_1, w_2) is not; a dry `other` returns `self`.
+    pub fn or(self, other: FaceWetting) -> FaceWetting {
+        FaceWetting {
+            w: 1.0 - (1.0 - self.w) * (1.0 - other.w),
+            dw_dc: self.dw_dc * (1.0 - other.w) + other.dw_dc * (1.0 - self.w),
+        }
+    }
+}
+
 /// One face's surface energy `A [gamma_GL (1 - w) + gamma_w w]` with the
 /// wetted fraction of `wet`, and its exact gradient as nodal forces, J and N:
 ///
@@ -117,7 +130,56 @@ pub fn face_response(x: &[Vec3; 4], gamma_n_per_m: f64) -> (f64, f64, [Vec3; 4])
 #[cfg(test)]
 mod tests {
     use super::*;
+    use interface::adhesion::{LjParams, WettingSwitch};
     use nalgebra::{Rotation3, Vector3};
+
+    /// A centroid within reach of a sphere and a plate at once (both
+    /// fractions strictly between 0 and 1): the union is the product rule,
+    /// not the larger fraction, and its gradient is that of the value.
+    #[test]
+    fn wetting_by_either_partner_is_the_product_of_the_dry_fractions() {
+        let switch = WettingSwitch::new(&LjParams::WATER_COPPER);
+        let (a0, dry) = (switch.equilibrium_gap_m(), switch.dry_gap_m());
+        let (centre, radius) = (Vec3::new(0.0, 0.0, 5.1e-9), 5e-9);
+        let of = |c: Vec3| {
+            let r = c - centre;
+            let (ws, dws) = switch.fraction(r.norm() - radius);
+            let (wp, dwp) = switch.fraction(c.z);
+            let sphere = FaceWetting {
+                w: ws,
+                dw_dc: r / r.norm() * dws,
+            };
+            let plate = FaceWetting {
+                w: wp,
+                dw_dc: Vec3::z() * dwp,
+            };
+            (sphere, plate, sphere.or(plate))
+        };
+        // Beside the sphere's foot: gaps of 0.3 nm to both.
+        let c = Vec3::new(2.2e-9, 0.456e-9, 0.3e-9);
+        let (sphere, plate, both) = of(c);
+        for (name, w) in [("sphere", sphere.w), ("plate", plate.w)] {
+            assert!(w > 0.05 && w < 0.95, "{name} fraction {w} at gaps within ({a0:e}, {dry:e})");
+        }
+        let want = 1.0 - (1.0 - sphere.w) * (1.0 - plate.w);
+        assert!((both.w - want).abs() < 1e-15, "{} vs {want}", both.w);
+        assert!(both.w > sphere.w.max(plate.w) + 0.01, "the union exceeds the larger fraction");
+        assert_eq!(sphere.or(FaceWetting::default()), sphere);
+        assert_eq!(sphere.or(plate), plate.or(sphere));
+        // Central differences of w against dw/dc.
+        let h = 1e-13;
+        for k in 0..3 {
+            let mut e = Vec3::zeros();
+            e[k] = h;
+            let fd = (of(c + e).2.w - of(c - e).2.w) / (2.0 * h);
+            let scale = both.dw_dc.norm();
+            assert!(
+                (fd - both.dw_dc[k]).abs() < 1e-6 * scale,
+                "d w / d c_{k}: {fd:e} vs {:e}",
+                both.dw_dc[k]
+            );
+        }
+    }
 
     fn warped() -> [Vec3; 4] {
         [
