@@ -3,8 +3,9 @@
 //!
 //! The tests run the real binaries (`coupler`, `liquid-solver`,
 //! `solid-solver`). The first test to need them runs
-//! `cargo build --profile test` for the three packages, so the binaries are
-//! the optimised ones the test profile builds anyway.
+//! `cargo build --profile test` for the three packages (`--profile release`
+//! under `cargo test --release`), so the binaries are the optimised ones of
+//! the profile the tests themselves were built with.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -35,18 +36,14 @@ pub fn bin(name: &str) -> PathBuf {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let out = Command::new(cargo)
             .current_dir(repo())
+            // The binaries of the profile the tests were built with: under
+            // `cargo test --release` they live in target/release.
             .args([
                 "build",
                 "--profile",
-                "test",
-                "-p",
-                "coupler",
-                "-p",
-                "liquid-solver",
-                "-p",
-                "solid-solver",
-                "--bins",
+                if bin_dir().ends_with("release") { "release" } else { "test" },
             ])
+            .args(["-p", "coupler", "-p", "liquid-solver", "-p", "solid-solver", "--bins"])
             .output()
             .map_err(|e| e.to_string())?;
         if out.status.success() {

@@ -8,8 +8,7 @@
 //!
 //!   cargo test -p tests --test bench_quick -- --nocapture
 //!
-//! (With `--release` the test runs the binaries of `target/release`, which
-//! it does not build: `cargo build --release -p coupler` first.)
+//! (With `--release` it builds and runs the binaries of `target/release`.)
 
 use tests::*;
 
