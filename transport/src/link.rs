@@ -15,8 +15,10 @@ use interface::participant::ParticipantError;
 /// A participant could not be reached or failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LinkError {
-    /// The participant reported an error for its step.
-    #[error("{role} participant: {error}")]
+    /// The participant reported an error for its step. An instability is
+    /// shown as the step guard wrote it (it names the solver, the step, the
+    /// element and the steps); anything else with the side in front.
+    #[error("{}", participant_message(*role, error))]
     Participant {
         /// Which side.
         role: Role,
@@ -52,6 +54,13 @@ pub enum LinkError {
         /// What failed.
         message: String,
     },
+}
+
+fn participant_message(role: Role, error: &ParticipantError) -> String {
+    match error {
+        ParticipantError::Unstable(m) => m.clone(),
+        e => format!("{role} participant: {e}"),
+    }
 }
 
 /// One participant as seen by the coupler.
