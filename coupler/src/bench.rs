@@ -42,6 +42,13 @@
 //! has no limit; their table adds `liquid-solver run` (the free drops' own
 //! path, `liquid_solver::run::run`, which steps at the given step), the
 //! test of the liquid's estimate. Writes `stability.csv` and `stability.md`.
+//!
+//! **The scaling table** (`coupler bench --scaling --out DIR`): wall time per
+//! step against mesh size for each solver alone and for the adhesion per
+//! interface point, with the log-log slopes ([`scaling`]). Writes
+//! `scaling.csv` and `scaling.md`.
+
+mod scaling;
 
 use crate::plot::{self, Series};
 use crate::run::{execute, RunArgs};
@@ -59,19 +66,26 @@ pub struct BenchArgs {
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// The CI subset: mesh 1, two to four steps per scene, short end times
-    /// (about 2 minutes on two cores).
+    /// (about 2 minutes on two cores); with `--scaling`, the two smallest
+    /// sizes with less work each (about 10 s).
     #[arg(long)]
     pub quick: bool,
     /// The stability table (largest stable step by bisection) instead of the sweep.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "scaling")]
     pub stability: bool,
+    /// Wall time per step against mesh size (scaling.csv, scaling.md)
+    /// instead of the sweep: each solver alone and the adhesion, with
+    /// their log-log slopes. `--quick`: the two smallest sizes.
+    #[arg(long)]
+    pub scaling: bool,
     /// Directory holding the scene files.
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
     /// Solver threads of every run (1: the least noise on a shared machine).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
-    /// Only the scenes whose name contains this (e.g. "spreading").
+    /// Only the scenes whose name contains this (e.g. "spreading"); with
+    /// `--scaling`, the series (liquid, solid, adhesion-growing, adhesion-refined).
     #[arg(long)]
     pub only: Option<String>,
 }
@@ -396,7 +410,7 @@ impl Runner {
                 header: Vec::new(),
                 rows: Vec::new(),
             }),
-            Err(e @ liquid_solver::LiquidError::Unstable(_)) => Outcome::Unstable(format!("liquid: {e}")),
+            Err(e @ liquid_solver::LiquidError::Unstable(_)) => Outcome::Unstable(e.to_string()),
             Err(e) => Outcome::Failed(e.to_string()),
         }
     }
@@ -425,9 +439,9 @@ impl Runner {
 fn unstable_message(e: &anyhow::Error) -> Option<String> {
     e.chain().find_map(|c| match c.downcast_ref() {
         Some(transport::LinkError::Participant {
-            role,
             error: ParticipantError::Unstable(m),
-        }) => Some(format!("{role}: {m}")),
+            ..
+        }) => Some(m.clone()),
         _ => None,
     })
 }
@@ -580,6 +594,9 @@ fn figure(setting: &Setting, plan: &Plan, d: &RunData, reference: Option<&RunDat
 /// Runs `coupler bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     crate::run::init_logging();
+    if args.scaling {
+        return scaling::run(args);
+    }
     let runs = args.out.join("runs");
     std::fs::create_dir_all(&runs).with_context(|| format!("creating {}", runs.display()))?;
     let runner = Runner { args: args.clone(), runs };

@@ -74,11 +74,11 @@ fn the_tip_follows_its_path_at_the_stated_times() {
         let p = s.support.expect("support plate");
         assert_eq!((p.point, p.normal), (Vec3::zeros(), Vec3::z()));
     }
-    // While it moves the solid limits the step to the approach: 0.04 of the
+    // While it moves the solid limits the step to the approach: 0.02 of the
     // equilibrium gap (0.1942 nm) at 200 m/s; none once held.
     let moving = SolidParticipant::from_plan(&plan).unwrap();
     let dt = moving.stable_dt();
-    assert!((dt - 0.04 * 0.19422e-9 / 200.0).abs() < 1e-3 * dt, "{dt:e}");
+    assert!((dt - 0.02 * 0.19422e-9 / 200.0).abs() < 1e-3 * dt, "{dt:e}");
     assert!(solid.stable_dt().is_infinite());
 }
 
@@ -141,7 +141,7 @@ fn the_liquid_feels_sphere_and_plate_and_reports_the_probe_force() {
     // at its centroid: w = 1 - (1 - w_sphere)(1 - w_plate). No face of this
     // film is within reach of both (4.5 nm apart against a 0.3 nm switch),
     // so this holds each body's fraction on its faces; the product term
-    // itself is not exercised here (max(w_sphere, w_plate) passes too).
+    // itself is tested in `liquid_solver::capillarity` (`FaceWetting::or`).
     let switch = adhesion.switch();
     let x = liquid.solver().positions();
     for (q, w) in liquid.solver().surface_faces().iter().zip(liquid.solver().face_wetting()) {

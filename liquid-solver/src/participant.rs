@@ -25,9 +25,9 @@
 //! surface node's vibration period against it is about 0.15 ps) is
 //! resolved by the cheap substeps and does not limit the coupling step.
 //! The wetting stays as it was at the step's start. Measured on the default
-//! spreading scene over 3 ps: at 60 fs (the copper's limit times the
-//! safety factor 0.5) against the seed's 5 fs, the contact radius agrees to
-//! 0.03 % and the wetted area to 0.85 %, for a tenth of the wall time. The
+//! spreading scene over 3 ps: at the automatic step (up to the copper's
+//! 119 fs) against the seed's 5 fs, the contact radius agrees to 0.06 % and
+//! the wetted area to 2 %, for an eighth of the wall time. The
 //! price is energy: the model misses how the force changes along the
 //! surface within a step (see the README's *Time step*).
 //!
@@ -227,16 +227,18 @@ pub struct LiquidParticipant {
 /// step's start, so a node that crosses the attractive well within a step
 /// (a film jumping to an approaching tip, or a tip pushed in at 200 m/s)
 /// overshoots into the repulsive wall unseen: on the §4(c) tip the jump
-/// to contact inverted an element at a 24 fs step, and at 0.1 (steps of
+/// to contact inverted an element at a 24 fs step, and at 0.05 (steps of
 /// about 40 fs while pushed) a liquid point crossed into the tip; fixed
-/// steps of 10 and 20 fs ran through.
-pub const APPROACH_GAP_FRACTION: f64 = 0.04;
+/// steps of 10 and 20 fs ran through. (This is the step itself: the
+/// default safety factor is 1.)
+pub const APPROACH_GAP_FRACTION: f64 = 0.02;
 
 /// Nodes nearer a meshed partner than this many equilibrium gaps are in its
 /// well: there the wall's linear model holds them over the substeps, and
 /// their own velocity (they ring in the well) does not limit the coupling
 /// step. Counting their ringing cut the default spreading scene's step on
-/// the elastic copper from 60 fs to 12-37 fs, where the automatic step
+/// the elastic copper from 60 fs (the automatic step at the safety factor
+/// 0.5 of the time) to 12-37 fs, where the automatic step
 /// follows the 5 fs run to 8.4e-4 in contact radius with them left out.
 /// Rigid partners keep counting them: on the probe tip, leaving them out
 /// moved the mean probe force after the stop from -1.63 nN to -0.13 nN
@@ -394,10 +396,7 @@ impl LiquidParticipant {
         };
         for part in parts {
             for (a, b) in out.iter_mut().zip(&part) {
-                *a = FaceWetting {
-                    w: 1.0 - (1.0 - a.w) * (1.0 - b.w),
-                    dw_dc: a.dw_dc * (1.0 - b.w) + b.dw_dc * (1.0 - a.w),
-                };
+                *a = a.or(*b);
             }
         }
         out

@@ -34,10 +34,10 @@ use std::sync::Arc;
 /// jump it across the range over which the wall force changes (the law's
 /// stiff region is a fraction of the gap wide). The liquid holds its own
 /// nodes to the same fraction (`liquid_solver::participant`). With the
-/// default safety factor 0.5 the body moves a fiftieth of the gap per step
+/// default safety factor 1 the body moves a fiftieth of the gap per step
 /// (the §4(c) tip at 200 m/s: 19 fs; at a 40 fs step a liquid point
 /// crossed into the tip during the push, at 20 fs it did not).
-pub const APPROACH_GAP_FRACTION: f64 = 0.04;
+pub const APPROACH_GAP_FRACTION: f64 = 0.02;
 
 /// The substrate behind the coupling interface.
 pub struct SolidParticipant {
@@ -83,9 +83,15 @@ impl SolidParticipant {
             }
             _ => (None, None),
         };
-        let mut p = Self::new(sub, law);
-        p.wetting = wetting;
-        Ok(p)
+        Ok(Self::new(sub, law).with_wetting(wetting))
+    }
+
+    /// The same participant with the reaction of the liquid's wetting
+    /// energy on its surface (`None`: without it), as a wetting scene's plan
+    /// gives it; for participants built by hand (benchmarks, tests).
+    pub fn with_wetting(mut self, wetting: Option<WettingReaction>) -> Self {
+        self.wetting = wetting;
+        self
     }
 
     /// Wraps a substrate; `law` is the adhesion law (None: no adhesion).

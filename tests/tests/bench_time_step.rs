@@ -59,8 +59,9 @@ fn automatic_step_against_the_seeds_5_fs() {
     assert!(text.contains("dt_s = \"auto\""), "the scene's time step changed");
     let seed = d.join("spreading-5fs.toml");
     std::fs::write(&seed, text.replace("dt_s = \"auto\"", "dt_s = 5.0e-15")).unwrap();
-    // Both record about every 60 fs: the observables (which integrate the
-    // adhesion again) cost the two runs alike.
+    // The 5 fs run records every 60 fs, about as often as the automatic run
+    // steps (30-119 fs): the observables (which integrate the adhesion
+    // again) cost the two runs alike.
     let (fine, steps_fine, wall_fine) = spreading(&seed, &d.join("5fs"), &end, "12");
     let (auto, steps_auto, wall_auto) = spreading(&repo().join("scenes/droplet-spreading.toml"), &d.join("auto"), &end, "1");
     let window = auto.get(2).map_or(0.0, |s| s[0] - auto[1][0]);

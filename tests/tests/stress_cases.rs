@@ -131,7 +131,7 @@ fn a_substrate_past_its_gurtin_murdoch_limit_is_refused_at_the_start() {
 #[test]
 fn a_step_far_above_the_limit_stops_with_the_guards_message() {
     let d = scratch("stress-dt");
-    // 1 ps against the automatic 60 fs.
+    // 1 ps against the automatic 119 fs.
     let s = spreading_with(&d, "huge-dt", &[("dt_s = \"auto\"", "dt_s = 1.0e-12")]);
     let out = d.join("out");
     let o = run(&s, &out, 20, Duration::from_secs(120));

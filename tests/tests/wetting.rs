@@ -16,9 +16,9 @@ fn column(header: &[String], name: &str) -> usize {
 /// step 300; without the target-side refinement on the fan triangles, 2x2
 /// Gauss points on the bilinear faces, it was 2.5e-2 and more); 1e-12 for
 /// the wetting forces, which both sides compute from the same closest
-/// points. At the scene's automatic step (60 fs) isolated recorded steps
-/// reach 1e-2 to 2.4e-2, where the target-side refinement stops too early
-/// at its tolerance 1e-3 (see the README), so that step is not held here.
+/// points. At the scene's automatic step (about 115 fs) isolated recorded
+/// steps reach 1e-2 to 2.4e-2, where the target-side refinement stops too
+/// early at its tolerance 1e-3 (see the README), so that step is not held here.
 #[test]
 fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
     let d = scratch("wetting-balance");

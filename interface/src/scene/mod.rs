@@ -162,13 +162,19 @@ pub struct Time {
     pub dt_s: TimeStep,
     /// Simulated end time, s.
     pub end_time_s: f64,
-    /// Fraction of the stable time step used when dt_s = "auto", in (0, 1].
+    /// Fraction of the stable time step used when dt_s = "auto", in (0, 1];
+    /// default 1: the participants' limits are bounds with margin of their
+    /// own (the coupled scenes ran stable at 1.6 to 3 times them, the
+    /// liquid alone at about 1.8 times its bulk estimate; README *Stability*).
     #[serde(default = "default_safety")]
     pub safety_factor: f64,
 }
 
+/// The default `time.safety_factor`.
+pub const DEFAULT_SAFETY_FACTOR: f64 = 1.0;
+
 fn default_safety() -> f64 {
-    0.5
+    DEFAULT_SAFETY_FACTOR
 }
 
 /// Command-line values that replace scene keys before validation (`None`:
