@@ -117,7 +117,8 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
     }))
 }
 
-/// What limits the automatic step at the start (`time.dt_s = "auto"`):
+/// What limits the automatic step at the start (`time.dt_s = "auto"`; for a
+/// fixed step, what the automatic one would be):
 /// both participants built through their builders, as a run builds them
 /// (`scene check` itself, not [`summarise`], which the scene fuzzing calls).
 /// Infinite limits (none applies) are null.
@@ -144,13 +145,13 @@ fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
     }))
 }
 
-/// The step limits of an automatic step (null for a fixed one).
+/// The step limits at the start, for a fixed step too: building the
+/// participants runs what a run's start runs (the elastic substrate's static
+/// equilibrium under its surface stress, which refuses a Gurtin-Murdoch
+/// unstable one), so `scene check` refuses what a run would.
 #[cfg(feature = "solvers")]
 fn limits(plan: &Plan) -> Result<serde_json::Value> {
-    match plan.time.dt_s {
-        TimeStep::Auto => step_limits(plan),
-        TimeStep::Fixed(_) => Ok(serde_json::Value::Null),
-    }
+    step_limits(plan)
 }
 
 /// Without the solver libraries the participants cannot be built.
@@ -221,15 +222,20 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
     let m = &t["limits_at_start"];
     if !m.is_null() {
         let v = |k: &str| m[k].as_f64().map_or("none".to_string(), |x| format!("{x:.4e} s"));
+        let first = match plan.time.dt_s {
+            TimeStep::Auto => format!("first step = {} x the smallest = {}", plan.time.safety_factor, v("coupling_dt_s")),
+            TimeStep::Fixed(dt) => match m["coupling_dt_s"].as_f64() {
+                Some(auto) => format!("the fixed step {dt:e} s is {:.3} x the automatic {}", dt / auto, v("coupling_dt_s")),
+                None => format!("the fixed step {dt:e} s (no limit applies)"),
+            },
+        };
         println!(
-            "  dt limits: liquid wave bound {}, liquid approach {}, solid {}, solid approach {} (the tip's speed against {} of the LJ gap); first step = {} x the smallest = {}; liquid bulk substep {}",
+            "  dt limits: liquid wave bound {}, liquid approach {}, solid {}, solid approach {} (the tip's speed against {} of the LJ gap); {first}; liquid bulk substep {}",
             v("liquid_wave_s"),
             v("liquid_approach_s"),
             v("solid_s"),
             v("solid_approach_s"),
             m["approach_gap_fraction"],
-            plan.time.safety_factor,
-            v("coupling_dt_s"),
             v("liquid_bulk_substep_s"),
         );
     }

@@ -84,6 +84,33 @@ fn rejects(name: &str, text: &str, needles: &[&str]) {
     }
 }
 
+/// A substrate whose static start is unstable (the copper surface stress on
+/// E = 3e10 Pa, past its Gurtin-Murdoch limit on this mesh) is refused by
+/// `scene check` as by a run (exit 1, naming the keys to change), with the
+/// automatic step and with a fixed one; the automatic one is reported
+/// beside a fixed step.
+#[test]
+fn a_gurtin_murdoch_unstable_substrate_is_refused_with_either_step() {
+    let soft = base().replace("youngs_modulus_pa = 1.2e11", "youngs_modulus_pa = 3.0e10");
+    for dt in ["\"auto\"", "5.0e-15"] {
+        let (path, _dir) = scene_file("soft", &soft.replace("dt_s = \"auto\"", &format!("dt_s = {dt}")));
+        let out = check(&[path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "dt {dt}: {err}");
+        for n in ["negative eigenvalue", "substrate.youngs_modulus_pa", "substrate.mu_s_n_per_m"] {
+            assert!(err.contains(n), "dt {dt}: stderr should mention `{n}`: {err}");
+        }
+    }
+    let (path, _dir) = scene_file("fixed", &base().replace("dt_s = \"auto\"", "dt_s = 5.0e-15"));
+    let out = check(&[path.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        text.contains("the fixed step 5e-15 s is 0.204 x the automatic 2.4569e-14 s"),
+        "{text}"
+    );
+}
+
 #[test]
 fn malformed_toml() {
     rejects("malformed", &base().replace("[liquid]", "[liquid"), &["line"]);
