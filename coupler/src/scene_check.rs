@@ -230,7 +230,7 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
             },
         };
         println!(
-            "  dt limits: liquid wave bound {}, liquid approach {}, solid {}, solid approach {} (the tip's speed against {} of the LJ gap); {first}; liquid bulk substep {}",
+            "  dt limits: liquid wave bound {}, liquid approach {}, solid {}, solid approach {} (a moving body may close {} of the LJ gap per step); {first}; liquid bulk substep {}",
             v("liquid_wave_s"),
             v("liquid_approach_s"),
             v("solid_s"),

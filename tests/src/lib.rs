@@ -226,3 +226,63 @@ pub fn observables_csv(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+/// The cells of a CSV line (double quotes as `coupler bench` writes them).
+pub fn csv_cells(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted, mut chars) = (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// A CSV file as `coupler bench` writes it: the header and the rows, each
+/// row checked to be as wide as the header.
+pub struct CsvTable {
+    /// What the messages call it (the file name).
+    pub name: String,
+    /// The column names.
+    pub header: Vec<String>,
+    /// The rows' cells.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl CsvTable {
+    /// Parses `text`; panics on a row of another width than the header.
+    pub fn parse(name: &str, text: &str) -> Self {
+        let mut lines = text.lines();
+        let header = csv_cells(lines.next().unwrap_or_else(|| panic!("{name} is empty")));
+        let rows: Vec<Vec<String>> = lines.map(csv_cells).collect();
+        for r in &rows {
+            assert_eq!(r.len(), header.len(), "{name}: a row of another width: {r:?}");
+        }
+        Self {
+            name: name.into(),
+            header,
+            rows,
+        }
+    }
+
+    /// The index of column `n`; panics when there is none.
+    pub fn col(&self, n: &str) -> usize {
+        self.header
+            .iter()
+            .position(|h| h == n)
+            .unwrap_or_else(|| panic!("{} has no column {n}", self.name))
+    }
+
+    /// Cell `n` of row `r` as a number; panics when it is not one.
+    pub fn num(&self, r: &[String], n: &str) -> f64 {
+        let c = &r[self.col(n)];
+        c.parse().unwrap_or_else(|_| panic!("{n} = {c:?} is not a number in {r:?}"))
+    }
+}

@@ -12,24 +12,6 @@
 
 use tests::*;
 
-/// The cells of a CSV line (double quotes as `coupler bench` writes them).
-fn cells(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted, mut chars) = (Vec::new(), String::new(), false, line.chars().peekable());
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 #[test]
 fn quick_bench_writes_a_consistent_table_and_plot() {
     let d = scratch("bench-quick");
@@ -46,35 +28,20 @@ fn quick_bench_writes_a_consistent_table_and_plot() {
             "{name} holds a non-finite value:\n{text}"
         );
     }
-    let mut lines = csv.lines();
-    let header = cells(lines.next().unwrap());
-    let col = |n: &str| {
-        header
-            .iter()
-            .position(|h| h == n)
-            .unwrap_or_else(|| panic!("bench.csv has no column {n}"))
-    };
-    let rows: Vec<Vec<String>> = lines.map(cells).collect();
+    let bench = CsvTable::parse("bench.csv", &csv);
+    let (col, f, rows) = (|n: &str| bench.col(n), |r: &[String], n: &str| bench.num(r, n), &bench.rows);
     assert!(rows.len() >= 10, "{csv}");
-    for r in &rows {
-        assert_eq!(r.len(), header.len(), "a row of another width: {r:?}");
-    }
     // The markdown table: a header, a rule and a line per run.
     let table: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();
     assert_eq!(table.len(), rows.len() + 2, "{md}");
     assert!(table[1].starts_with("|---"), "{md}");
 
-    let f = |r: &[String], n: &str| -> f64 {
-        r[col(n)]
-            .parse()
-            .unwrap_or_else(|_| panic!("{n} = {:?} is not a number in {r:?}", r[col(n)]))
-    };
     let find = |scene: &str, scheme: &str, dt: &str| -> &Vec<String> {
         rows.iter()
             .find(|r| r[col("scene")] == scene && r[col("scheme")] == scheme && r[col("dt")] == dt)
             .unwrap_or_else(|| panic!("no row {scene} {scheme} {dt}:\n{csv}"))
     };
-    for r in &rows {
+    for r in rows {
         assert_eq!(r[col("status")], "ok", "every quick run finishes: {r:?}");
         let (wall, error, steps) = (f(r, "wall_s"), f(r, "error"), f(r, "steps"));
         assert!(wall.is_finite() && wall > 0.0, "{r:?}");

@@ -13,24 +13,6 @@ use tests::*;
 
 const SERIES: [&str; 5] = ["liquid", "solid", "adhesion-growing", "adhesion-refined", "coupled"];
 
-/// The cells of a CSV line (double quotes as `coupler bench` writes them).
-fn cells(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted, mut chars) = (Vec::new(), String::new(), false, line.chars().peekable());
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 #[test]
 fn quick_scaling_bench_writes_finite_times_and_slopes() {
     let d = scratch("bench-scaling");
@@ -43,23 +25,8 @@ fn quick_scaling_bench_writes_finite_times_and_slopes() {
     let csv = std::fs::read_to_string(d.join("scaling.csv")).expect("scaling.csv");
     let md = std::fs::read_to_string(d.join("scaling.md")).expect("scaling.md");
     assert!(stdout.contains(md.trim()), "the table is printed as written");
-    let mut lines = csv.lines();
-    let header = cells(lines.next().unwrap());
-    let col = |n: &str| {
-        header
-            .iter()
-            .position(|h| h == n)
-            .unwrap_or_else(|| panic!("scaling.csv has no column {n}"))
-    };
-    let rows: Vec<Vec<String>> = lines.map(cells).collect();
-    for r in &rows {
-        assert_eq!(r.len(), header.len(), "a row of another width: {r:?}");
-    }
-    let f = |r: &[String], n: &str| -> f64 {
-        r[col(n)]
-            .parse()
-            .unwrap_or_else(|_| panic!("{n} = {:?} is not a number in {r:?}", r[col(n)]))
-    };
+    let table = CsvTable::parse("scaling.csv", &csv);
+    let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
     for series in SERIES {
         let of: Vec<&Vec<String>> = rows.iter().filter(|r| r[col("series")] == series).collect();
         assert_eq!(of.len(), 2, "{series}: two sizes in the quick run\n{csv}");
