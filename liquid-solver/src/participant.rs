@@ -233,16 +233,19 @@ pub struct LiquidParticipant {
 /// default safety factor is 1.)
 pub const APPROACH_GAP_FRACTION: f64 = 0.02;
 
-/// Nodes nearer a meshed partner than this many equilibrium gaps are in its
-/// well: there the wall's linear model holds them over the substeps, and
-/// their own velocity (they ring in the well) does not limit the coupling
-/// step. Counting their ringing cut the default spreading scene's step on
-/// the elastic copper from 60 fs (the automatic step at the safety factor
-/// 0.5 of the time) to 12-37 fs, where the automatic step
-/// follows the 5 fs run to 8.4e-4 in contact radius with them left out.
-/// Rigid partners keep counting them: on the probe tip, leaving them out
-/// moved the mean probe force after the stop from -1.63 nN to -0.13 nN
-/// against -1.41 nN at a fixed 10 fs.
+/// Nodes nearer a meshed partner or a plate than this many equilibrium gaps
+/// are in its well: there the wall's linear model (the plate law's own
+/// linearisation) holds them over the substeps, and their own velocity
+/// (they ring in the well) does not limit the coupling step. Counting their
+/// ringing cut the default spreading scene's step on the elastic copper
+/// from 60 fs (the automatic step at the safety factor 0.5 of the time) to
+/// 12-37 fs, where the automatic step follows the 5 fs run to 8.4e-4 in
+/// contact radius with them left out; on a rigid plate it held the
+/// automatic step at 21.6 fs against the liquid's 139.5 fs wave bound. A
+/// sphere keeps counting them (its well is not the plate law's: off by
+/// O(gap / R)): on the probe tip, leaving them out moved the mean probe
+/// force after the stop from -1.63 nN to -0.13 nN against -1.41 nN at a
+/// fixed 10 fs.
 pub const APPROACH_WELL_GAPS: f64 = 2.0;
 
 fn participant_error(e: LiquidError) -> ParticipantError {
@@ -469,7 +472,7 @@ impl LiquidParticipant {
     /// With partners, the coupling step is also held to the approach limit
     /// ([`APPROACH_GAP_FRACTION`] of the equilibrium gap over the fastest
     /// closing speed of a surface node within the cutoff of a partner,
-    /// relative to that partner's velocity; for a node in a meshed partner's
+    /// relative to that partner's velocity; for a node in a meshed partner's or a plate's
     /// well, [`APPROACH_WELL_GAPS`], the partner's own approach alone).
     fn update_stable_dt(&mut self) {
         let bulk = self.solver.stable_time_step();
@@ -503,7 +506,7 @@ impl LiquidParticipant {
             let law = partner.law();
             let (gap_eq, cutoff) = (equilibrium_gap_truncated(law), law.cutoff_m);
             let vp = self.partner_velocities.get(k).copied().unwrap_or_else(Vec3::zeros);
-            let meshed = matches!(partner, PreparedPartner::Mesh(_));
+            let held = !matches!(partner, PreparedPartner::Sphere { .. });
             let closing = self
                 .surface
                 .nodes
@@ -512,7 +515,7 @@ impl LiquidParticipant {
                     let (g, e) = partner.gap(x[n])?;
                     if g >= cutoff {
                         None
-                    } else if meshed && g < APPROACH_WELL_GAPS * gap_eq {
+                    } else if held && g < APPROACH_WELL_GAPS * gap_eq {
                         Some(vp.dot(&e))
                     } else {
                         Some(-(v[n] - vp).dot(&e))

@@ -72,14 +72,18 @@ fn quick_bench_writes_a_consistent_table_and_plot() {
     assert!((d2 / d1 - 2.0).abs() < 1e-12, "{d1:e} {d2:e}");
 
     // On the rigid plate the liquid subcycles at its own step and the
-    // coupling step only sets how often the adhesion is re-cut: the
-    // differences from the 5 fs run are small at every step (measured
-    // 6.0e-4 to 9.9e-4) without a trend.
+    // coupling step sets how often the adhesion is re-cut (the wall model
+    // holds the nodes in between): the difference from the 5 fs run grows
+    // with the step (measured 5.2e-4, 9.9e-4 and 3.6e-3 at 0.5, 1 and 2
+    // times the 139.5 fs estimate). Bar: growing, within 2e-3 at the
+    // estimate and 1e-2 at twice it.
     assert_eq!(f(find("equilibrium-50", se, "5 fs"), "error"), 0.0);
-    for dt in ["auto x 0.5", "auto x 1", "auto x 2"] {
-        let e = f(find("equilibrium-50", se, dt), "error");
-        assert!(e > 0.0 && e < 3e-3, "equilibrium-50 at {dt}: {e:e}");
-    }
+    let plate = |dt: &str| f(find("equilibrium-50", se, dt), "error");
+    let (p0, p1, p2) = (plate("auto x 0.5"), plate("auto x 1"), plate("auto x 2"));
+    assert!(
+        p0 > 0.0 && p0 <= p1 && p1 <= p2 && p1 < 2e-3 && p2 < 1e-2,
+        "equilibrium-50: error {p0:e}, {p1:e}, {p2:e} at 0.5, 1 and 2 times the estimate"
+    );
     let implicit = find("equilibrium-50", "serial-implicit/aitken", "auto x 1");
     assert!(
         f(implicit, "iterations") > f(implicit, "steps"),
