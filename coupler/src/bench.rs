@@ -66,7 +66,7 @@ pub struct BenchArgs {
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// The CI subset: mesh 1, two to four steps per scene, short end times
-    /// (about 2 minutes on two cores); with `--scaling`, the two smallest
+    /// (about 25 s on two cores); with `--scaling`, the two smallest
     /// sizes with less work each (about 10 s).
     #[arg(long)]
     pub quick: bool,
