@@ -8,7 +8,8 @@
 //!   flushed per row;
 //! * `observables.csv`: one row per recorded step (both participants'
 //!   observables, prefixed `liquid.` / `solid.`), flushed per row;
-//! * `summary.json`: mode, steps, wall time, time per exchange.
+//! * `summary.json`: mode, steps, wall time, time per exchange; written for
+//!   a run that SIGINT or SIGTERM stopped too, with `interrupted` saying so.
 
 use crate::interface_vtk::InterfaceVtk;
 use crate::record::Recorder;
@@ -102,6 +103,10 @@ pub struct RunSummary {
     /// sphere and the probe force, at the hold and at the end.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tip: Option<crate::tip::TipSummary>,
+    /// Why the run ended before its end time (a termination request), if it
+    /// did: the figures above are those of the steps taken.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<String>,
 }
 
 /// Runs `coupler run`.
@@ -388,33 +393,32 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
 
     let result = step_loop(&mut coupling, &plan, args, &mut out, &mut recorder);
     // Stop the participants whatever happened, then close the recording.
-    let stop_err = match &result {
-        Ok(_) => coupling.shutdown().err(),
-        Err(_) => {
-            let _ = coupling.shutdown();
-            None
-        }
-    };
-    let grace = if result.is_ok() {
-        Duration::from_secs(10)
+    let clean = matches!(&result, Ok(v) if v.5.is_none());
+    let stop_err = if clean {
+        coupling.shutdown().err()
     } else {
-        Duration::from_secs(1)
+        let _ = coupling.shutdown();
+        None
     };
+    let grace = Duration::from_secs(if clean { 10 } else { 1 });
     let notes = sup.stop(grace);
     let recorded = match recorder.take() {
         Some(r) => r.finish().context("closing the recording")?,
         None => BTreeMap::new(),
     };
     drop(_node);
-    let (steps, iterations, wall, wetting, tip) = match result {
+    let (steps, iterations, wall, wetting, tip, interrupted) = match result {
         Ok(v) => v,
         Err(e) => return Err(with_notes(e, &notes)),
     };
     if let Some(e) = stop_err {
         tracing::warn!("stopping the participants: {e}");
     }
-    for n in &notes {
-        tracing::warn!("{n}");
+    if interrupted.is_none() {
+        // (An interrupted run's error carries them.)
+        for n in &notes {
+            tracing::warn!("{n}");
+        }
     }
     let exchanges = if cfg.scheme.is_implicit() { 2 * iterations } else { 2 * steps };
     let summary = RunSummary {
@@ -428,9 +432,13 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         recorded,
         wetting,
         tip,
+        interrupted: interrupted.as_ref().map(ToString::to_string),
     };
     write_json(&out.file("summary.json")?, &serde_json::to_value(&summary)?)?;
-    Ok(summary)
+    match interrupted {
+        Some(e) => Err(with_notes(e.into(), &notes)),
+        None => Ok(summary),
+    }
 }
 
 fn with_notes(e: anyhow::Error, notes: &[String]) -> anyhow::Error {
@@ -464,13 +472,17 @@ fn attached_watch(run_id: &str, role: Role) -> ipc::Watch {
 }
 
 /// What the stepping loop returns: steps, iterations, wall seconds, the
-/// wetting summary of a wetting scene and the probe-tip summary of a tip scene.
+/// wetting summary of a wetting scene, the probe-tip summary of a tip
+/// scene, and the termination request (SIGINT, SIGTERM) that ended it
+/// early, if one did: the summary of the steps taken is written all the
+/// same, and the run then fails with it.
 type LoopOutcome = (
     u64,
     u64,
     f64,
     Option<crate::wetting::WettingSummary>,
     Option<crate::tip::TipSummary>,
+    Option<LinkError>,
 );
 
 /// The stepping loop; returns (steps, iterations, wall seconds, the
@@ -584,9 +596,13 @@ fn step_loop(
     let started = Instant::now();
     let mut iterations = 0u64;
     let eps = end_time * 1e-12;
+    let mut interrupted = None;
+    // The steps completed (an interrupted step has counted itself already).
+    let mut completed = coupling.steps();
     while coupling.time() < end_time - eps && coupling.steps() < max_steps {
         if let Some(sig) = signals::termination_requested() {
-            return Err(LinkError::Interrupted(sig).into());
+            interrupted = Some(LinkError::Interrupted(sig));
+            break;
         }
         let dt = match fixed_dt {
             Some(dt) => dt,
@@ -599,8 +615,18 @@ fn step_loop(
             }
         };
         let t0 = Instant::now();
-        let log = coupling.step(dt)?;
+        let log = match coupling.step(dt) {
+            Ok(log) => log,
+            // The request reached the participants within the step: the
+            // steps before it stand (their rows and records are written).
+            Err(e @ LinkError::Interrupted(_)) => {
+                interrupted = Some(e);
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        };
         let wall = t0.elapsed().as_secs_f64();
+        completed = log.step;
         iterations += log.iterations as u64;
         steps_csv.row_cells(&[
             log.step.to_string(),
@@ -651,11 +677,12 @@ fn step_loop(
         None => None,
     };
     Ok((
-        coupling.steps(),
+        completed,
         iterations,
         wall,
         tracker.map(crate::wetting::WettingTracker::finish),
         tip,
+        interrupted,
     ))
 }
 

@@ -114,6 +114,14 @@ fn signalled_coupler(sig: i32, name: &str) {
         "solvers still running"
     );
     assert_recording_closed(&out);
+    // The steps taken are summarised all the same, and the summary says why
+    // the run ended early.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json of the stopped run")).unwrap();
+    assert_eq!(summary["interrupted"], format!("interrupted by {name}"), "{summary}");
+    let steps = summary["steps"].as_u64().unwrap();
+    let rows = std::fs::read_to_string(out.join("steps.csv")).unwrap().lines().count() as u64 - 1;
+    assert!(steps >= 1 && steps == rows, "summary steps {steps}, steps.csv rows {rows}");
 }
 
 #[test]
