@@ -11,6 +11,7 @@ mod acceleration;
 #[cfg(feature = "solvers")]
 mod bench;
 mod fake;
+mod fit;
 mod interface_vtk;
 
 mod plot;

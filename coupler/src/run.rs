@@ -113,21 +113,22 @@ pub struct RunSummary {
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     init_logging();
     let s = execute(args)?;
+    // A tip scene has its own summary and no plate-wetting one.
+    if let Some(t) = &s.tip {
+        let nm = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{:.4} nm", v * 1e9));
+        let newton = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4e} N"));
+        println!(
+            "tip: meniscus height {} at the hold ({:.3e} s), {} at the end; probe force z {} at the hold, {} at the end, {} over the hold (means)",
+            nm(t.meniscus_height_at_hold_m),
+            t.hold_time_s,
+            nm(Some(t.meniscus_height_final_m).filter(|v| v.is_finite())),
+            newton(t.probe_force_z_at_hold_n),
+            newton(t.probe_force_z_final_n),
+            newton(t.probe_force_z_mean_after_hold_n),
+        );
+    }
     if let Some(w) = &s.wetting {
         let target = w.target_angle_deg.map_or(String::new(), |t| format!(" (target {t} deg)"));
-        if let Some(t) = &s.tip {
-            let nm = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{:.4} nm", v * 1e9));
-            let newton = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4e} N"));
-            println!(
-                "tip: meniscus height {} at the hold ({:.3e} s), {} at the end; probe force z {} at the hold, {} at the end, {} over the hold (means)",
-                nm(t.meniscus_height_at_hold_m),
-                t.hold_time_s,
-                nm(Some(t.meniscus_height_final_m)),
-                newton(t.probe_force_z_at_hold_n),
-                newton(t.probe_force_z_final_n),
-                newton(t.probe_force_z_mean_after_hold_n),
-            );
-        }
         println!(
             "contact angle {:.2} deg{target}, tilt {:.2} deg, contact radius {:.4e} m, base radius {:.4e} m, apex {:.4e} m; adhesion forces balance to {:.2e}",
             w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
@@ -641,7 +642,12 @@ fn step_loop(
         let last = coupling.time() >= end_time - eps || coupling.steps() >= max_steps;
         if let Some(rec) = recorder.as_mut() {
             if rec.wants(log.step, last) {
-                record(coupling, Some((&log, wall)), rec)?;
+                // The request may reach the participants while they are
+                // asked for their observables: the step itself stands.
+                if let Err(e) = record(coupling, Some((&log, wall)), rec) {
+                    interrupted = Some(interruption(e)?);
+                    break;
+                }
             }
         }
         if let Some(v) = vtk.as_mut() {
@@ -684,6 +690,15 @@ fn step_loop(
         tip,
         interrupted,
     ))
+}
+
+/// The termination request an error is, or the error itself.
+fn interruption(e: anyhow::Error) -> anyhow::Result<LinkError> {
+    match e.downcast::<LinkError>() {
+        Ok(l @ LinkError::Interrupted(_)) => Ok(l),
+        Ok(l) => Err(l.into()),
+        Err(e) => Err(e),
+    }
 }
 
 fn prefixed(o: &Observables, p: &str) -> Vec<(String, f64)> {

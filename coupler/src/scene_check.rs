@@ -118,19 +118,22 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
 }
 
 /// What limits the automatic step at the start (`time.dt_s = "auto"`; for a
-/// fixed step, what the automatic one would be):
+/// fixed step, what the automatic one would be). Building the participants
+/// runs what a run's start runs (the elastic substrate's static equilibrium
+/// under its surface stress, which refuses a Gurtin-Murdoch unstable one), so
+/// `scene check` refuses what a run would:
 /// both participants built through their builders, as a run builds them
 /// (`scene check` itself, not [`summarise`], which the scene fuzzing calls).
 /// Infinite limits (none applies) are null.
 #[cfg(feature = "solvers")]
-fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
+fn limits(plan: &Plan) -> Result<serde_json::Value> {
     use interface::participant::Participant;
     let finite = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
     let liquid = match plan.liquid() {
         Some(_) => Some(liquid_solver::participant::LiquidParticipant::from_plan(plan).map_err(crate::solvers::liquid_error)?),
         None => None,
     };
-    let solid = solid_solver::participant::SolidParticipant::from_plan(plan).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let solid = solid_solver::participant::SolidParticipant::from_plan(plan).map_err(crate::solvers::solid_error)?;
     let l = liquid.as_ref().map(|l| (l.stable_dt(), l.step_limits()));
     let coupling = l.map_or(f64::INFINITY, |l| l.0).min(solid.stable_dt());
     Ok(json!({
@@ -143,15 +146,6 @@ fn step_limits(plan: &Plan) -> Result<serde_json::Value> {
         "safety_factor": plan.time.safety_factor,
         "coupling_dt_s": finite(coupling * plan.time.safety_factor),
     }))
-}
-
-/// The step limits at the start, for a fixed step too: building the
-/// participants runs what a run's start runs (the elastic substrate's static
-/// equilibrium under its surface stress, which refuses a Gurtin-Murdoch
-/// unstable one), so `scene check` refuses what a run would.
-#[cfg(feature = "solvers")]
-fn limits(plan: &Plan) -> Result<serde_json::Value> {
-    step_limits(plan)
 }
 
 /// Without the solver libraries the participants cannot be built.

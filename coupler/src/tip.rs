@@ -106,17 +106,9 @@ impl TipTracker {
             .copied()
             .filter(|&i| self.t[i] >= end - 0.1 * (end - hold) && self.height[i].is_finite())
             .collect();
-        let rate = (tail.len() >= 3).then(|| {
-            let n = tail.len() as f64;
-            let (mt, mh) = tail
-                .iter()
-                .fold((0.0, 0.0), |(a, b), &i| (a + self.t[i] / n, b + self.height[i] / n));
-            let (sxy, sxx) = tail.iter().fold((0.0, 0.0), |(a, b), &i| {
-                let dt = self.t[i] - mt;
-                (a + dt * (self.height[i] - mh), b + dt * dt)
-            });
-            sxy / sxx
-        });
+        let rate = (tail.len() >= 3)
+            .then(|| crate::fit::slope(tail.iter().map(|&i| (self.t[i], self.height[i]))))
+            .flatten();
         // The mean force over [a, b] from the impulse (interpolated).
         let mean = |a: f64, b: f64| -> Option<f64> {
             (b > a && b <= end)

@@ -86,15 +86,8 @@ pub fn early_spreading_law(series: &[(f64, f64)]) -> Option<(f64, [f64; 2], f64)
     if window.len() < 4 {
         return None;
     }
-    let n = window.len() as f64;
-    let (mx, my) = (
-        window.iter().map(|p| p.0).sum::<f64>() / n,
-        window.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = window.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = window.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let range = [window[0].0.exp(), window[window.len() - 1].0.exp()];
-    (sxx > 0.0).then(|| (sxy / sxx, range, t0))
+    crate::fit::slope(window).map(|n| (n, range, t0))
 }
 
 /// The cap of volume `volume_m3` with contact angle `theta_deg` (0 < theta < 180):

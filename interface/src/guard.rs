@@ -107,6 +107,20 @@ impl fmt::Display for Instability {
 
 impl std::error::Error for Instability {}
 
+/// How far a body may close in on its partner within one coupling step, as
+/// a fraction of the LJ law's equilibrium gap: the partner is frozen over
+/// the step and the liquid's wall model is taken at the step's start, so a
+/// body (the §4(c) tip pushed in at 200 m/s) or a surface node (a film
+/// jumping to the tip) that crosses the attractive well within a step
+/// overshoots into the repulsive wall unseen. Both participants hold their
+/// approach to it (`solid_solver::participant`, the moving rigid body;
+/// `liquid_solver::participant`, its surface nodes). On the tip the jump to
+/// contact inverted an element at a fixed 24 fs step, and at 0.05 (steps of
+/// about 40 fs while pushed) a liquid point crossed into the tip; fixed
+/// steps of 10 and 20 fs ran through, and 0.02 gives 19 fs at 200 m/s.
+/// (This is the step itself: the default safety factor is 1.)
+pub const APPROACH_GAP_FRACTION: f64 = 0.02;
+
 /// Substeps a participant takes to cover a coupling step `dt` when its own
 /// stable step is `stable` (both s): the fewest equal substeps no longer than
 /// `stable`, 1 when `stable` is not finite and positive.

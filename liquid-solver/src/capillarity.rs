@@ -88,7 +88,8 @@ impl FaceWetting {
     /// The face wetted by this partner or by `other`: the dry fractions
     /// multiply, w = 1 - (1 - w_1)(1 - w_2), and the gradient follows by the
     /// product rule, dw/dc = dw_1/dc (1 - w_2) + dw_2/dc (1 - w_1). Smooth
-    /// where max(w_1, w_2) is not; a dry `other` returns `self`.
+    /// where max(w_1, w_2) is not; a dry `other` returns `self` (to
+    /// round-off in w).
     pub fn or(self, other: FaceWetting) -> FaceWetting {
         FaceWetting {
             w: 1.0 - (1.0 - self.w) * (1.0 - other.w),
@@ -164,7 +165,8 @@ mod tests {
         let want = 1.0 - (1.0 - sphere.w) * (1.0 - plate.w);
         assert!((both.w - want).abs() < 1e-15, "{} vs {want}", both.w);
         assert!(both.w > sphere.w.max(plate.w) + 0.01, "the union exceeds the larger fraction");
-        assert_eq!(sphere.or(FaceWetting::default()), sphere);
+        let dry = sphere.or(FaceWetting::default());
+        assert!((dry.w - sphere.w).abs() < 1e-15 && dry.dw_dc == sphere.dw_dc, "{dry:?}");
         assert_eq!(sphere.or(plate), plate.or(sphere));
         // Central differences of w against dw/dc.
         let h = 1e-13;

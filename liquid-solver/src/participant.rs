@@ -221,17 +221,7 @@ pub struct LiquidParticipant {
     deformation_axis: Option<Vec3>,
 }
 
-/// How far a surface node may close in on a partner within one coupling
-/// step, as a fraction of the LJ law's equilibrium gap. The partner is
-/// frozen over the step and the wall's linear model is taken at the
-/// step's start, so a node that crosses the attractive well within a step
-/// (a film jumping to an approaching tip, or a tip pushed in at 200 m/s)
-/// overshoots into the repulsive wall unseen: on the §4(c) tip the jump
-/// to contact inverted an element at a 24 fs step, and at 0.05 (steps of
-/// about 40 fs while pushed) a liquid point crossed into the tip; fixed
-/// steps of 10 and 20 fs ran through. (This is the step itself: the
-/// default safety factor is 1.)
-pub const APPROACH_GAP_FRACTION: f64 = 0.02;
+pub use interface::guard::APPROACH_GAP_FRACTION;
 
 /// Nodes nearer a meshed partner or a plate than this many equilibrium gaps
 /// are in its well: there the wall's linear model (the plate law's own

@@ -28,16 +28,7 @@ use interface::participant::{Participant, ParticipantError};
 use interface::scene::{Bodies, Plan};
 use std::sync::Arc;
 
-/// How far a moving rigid body may travel in one coupling step, as a
-/// fraction of the LJ law's equilibrium gap: the partner holds the body
-/// frozen over the step (unilateral approximation), so the step must not
-/// jump it across the range over which the wall force changes (the law's
-/// stiff region is a fraction of the gap wide). The liquid holds its own
-/// nodes to the same fraction (`liquid_solver::participant`). With the
-/// default safety factor 1 the body moves a fiftieth of the gap per step
-/// (the §4(c) tip at 200 m/s: 19 fs; at a 40 fs step a liquid point
-/// crossed into the tip during the push, at 20 fs it did not).
-pub const APPROACH_GAP_FRACTION: f64 = 0.02;
+pub use interface::guard::APPROACH_GAP_FRACTION;
 
 /// The substrate behind the coupling interface.
 pub struct SolidParticipant {

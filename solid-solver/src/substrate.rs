@@ -7,7 +7,7 @@
 //! | [`Substrate::advance`] | one explicit step | clock only | follows its path | clock only |
 //! | [`Substrate::write_state`] | interface node positions, velocities | plane | sphere (and its support plate) | nothing |
 //! | [`Substrate::adhesion_from_partner`] | tractions on its own surface from a partner mesh, and the wetting reaction | closed form at the partner's points | closed form at the partner's points | none |
-//! | [`Substrate::reaction_force`] | support reaction at the fixed base and rollers | -sum of partner tractions | -sum of partner tractions | zero |
+//! | [`Substrate::reaction_force`] | support reaction at the fixed base and rollers | -sum of partner tractions | the sphere's share of -sum of partner tractions (the support plate's is apart) | zero |
 //! | [`Substrate::checkpoint`] / [`Substrate::restore`] | the state, bitwise | pose and clock | pose and clock | clock |
 
 use crate::config::SubstrateConfig;
@@ -359,7 +359,8 @@ impl Substrate {
     }
 
     /// The reaction force, N: the support reaction of the elastic body (fixed
-    /// base and rollers), or the adhesion reaction on a rigid body.
+    /// base and rollers), or the adhesion reaction on a rigid body (for the
+    /// sphere its own, without its support plate's).
     pub fn reaction_force(&self) -> Vec3 {
         match self {
             Substrate::Elastic(e) => e.reaction_force(),

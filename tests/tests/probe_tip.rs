@@ -34,9 +34,10 @@ fn capillary_tip_climbs_after_the_stop() {
         "meniscus {hold:e} m at the stop, {end:e} m at the end; probe force {:e} N at the stop",
         f("probe_force_z_at_hold_n")
     );
-    // README: 2.66 nm at the stop, 3.55 nm at the end (30 nm film).
-    assert!((hold - 2.66e-9).abs() < 0.25e-9, "{tip}");
-    assert!((end - 3.55e-9).abs() < 0.3e-9, "{tip}");
+    // README: 2.687 nm at the stop, 3.479 nm at the end (30 nm film; the
+    // fixed 10 fs reference: 2.696 and 3.553 nm).
+    assert!((hold - 2.69e-9).abs() < 0.2e-9, "{tip}");
+    assert!((end - 3.48e-9).abs() < 0.3e-9, "{tip}");
     assert!(end - hold > 0.5e-9, "the liquid keeps climbing after the stop: {tip}");
     assert!(f("probe_force_z_mean_after_hold_n") < 0.0, "the meniscus pulls the tip down: {tip}");
     for png in ["meniscus-height.png", "probe-force.png"] {

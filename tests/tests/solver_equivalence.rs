@@ -8,7 +8,8 @@ use tests::*;
 /// Coupling steps per run: 6 ps of the spreading scene at its automatic step.
 const STEPS: &str = "100";
 
-fn run(scene: &str, out: &Path, extra: &[&str]) {
+/// Runs `scene` into `out`; returns what it printed.
+fn run(scene: &str, out: &Path, extra: &[&str]) -> String {
     let s = repo().join(scene);
     let mut args = vec![
         "run",
@@ -28,6 +29,7 @@ fn run(scene: &str, out: &Path, extra: &[&str]) {
         "{scene} {extra:?} failed:\n{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn data(path: &Path) -> Vec<Msg> {
@@ -95,4 +97,8 @@ fn probe_tip_ipc_equals_in_process() {
     assert!(get("solid.support_adhesion_force_z_n").abs() > 1e-10);
     assert!(get("liquid.probe_force_z_n").abs() > 1e-10);
     assert!(get("liquid.sphere_wetted_area_m2") > 1e-18);
+    // The run prints the tip's summary (and no plate-wetting line).
+    let printed = run(scene.to_str().unwrap(), &d.join("printed"), &["--in-process"]);
+    assert!(printed.contains("tip: meniscus height"), "{printed}");
+    assert!(!printed.contains("contact angle"), "{printed}");
 }

@@ -101,16 +101,7 @@ impl Row {
 /// Least-squares slope of log y against log x: the exponent p of y ~ x^p.
 /// NaN for fewer than two distinct x.
 pub fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
-    let n = x.len().min(y.len()) as f64;
-    let (lx, ly): (Vec<f64>, Vec<f64>) = x.iter().zip(y).map(|(a, b)| (a.ln(), b.ln())).unzip();
-    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
-    let sxx: f64 = lx.iter().map(|a| (a - mx).powi(2)).sum();
-    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
-    if sxx > 0.0 {
-        sxy / sxx
-    } else {
-        f64::NAN
-    }
+    crate::fit::slope(x.iter().zip(y).map(|(a, b)| (a.ln(), b.ln()))).unwrap_or(f64::NAN)
 }
 
 /// Best of `reps` timings of `steps` calls of `f`, per call, s.
@@ -387,12 +378,15 @@ fn wetting_reaction(law: &LjParams) -> WettingReaction {
     }
 }
 
-/// One serial-explicit coupled step of the two participants as a run
-/// builds them (the liquid advances against the frozen substrate, then the
-/// substrate against the new liquid): the paper's drop at (n, m), resting
-/// with its lowest point at the equilibrium gap on the paper's substrate
-/// at divisions `d`, at half the smaller stable step of the two (the
-/// automatic step), each subcycling its own as in a run.
+/// One serial-explicit coupled step of the two participants (the liquid
+/// advances against the frozen substrate, then the substrate against the
+/// new liquid): the paper's drop at (n, m), resting with its lowest point at
+/// the equilibrium gap on the paper's substrate at divisions `d`, at the
+/// automatic step (the smaller stable step of the two times the default
+/// safety factor), each subcycling its own as in a run. Built by hand, not
+/// from a scene plan: the substrate starts from its stress-free mesh, not
+/// from the static equilibrium a run starts from (that solve takes minutes
+/// at 96 000 copper elements), which changes what a step costs by nothing.
 fn coupled((n, m): (usize, usize), d: [usize; 3], e: Effort, threads: usize) -> anyhow::Result<Row> {
     let law = LjParams::WATER_COPPER;
     let reaction = wetting_reaction(&law);

@@ -70,7 +70,11 @@ pub const TARGET_TOLERANCE: f64 = 1e-3;
 /// 2.27e-4 (90th percentile 4.7e-4) at depth 2 against 2.41e-4 (7.3e-4) at
 /// 3, the contact radius moved by 4e-5, and an exchange cost 0.69 times
 /// as much; at depth 1 the median rose to 3.2e-3. (Earlier, at 5 against
-/// 3: 2.970e-3 against 2.976e-3 over 2 ps for 2.25 times the cost.)
+/// 3: 2.970e-3 against 2.976e-3 over 2 ps for 2.25 times the cost.) Over
+/// longer runs the imbalance comes in bursts that neither depth nor
+/// [`TARGET_TOLERANCE`] alone removes (the indicator misjudges the contact's
+/// faces; README *Action and reaction*), and 4 halvings move the contact
+/// radius by 1.5e-3 over 8 ps.
 pub const TARGET_MAX_DEPTH: u32 = 2;
 
 impl PreparedPartner {
