@@ -13,6 +13,7 @@ mod bench;
 mod fake;
 mod fit;
 mod interface_vtk;
+mod mesh_quality;
 
 mod plot;
 mod probe;

@@ -103,6 +103,10 @@ pub struct RunSummary {
     /// sphere and the probe force, at the hold and at the end.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tip: Option<crate::tip::TipSummary>,
+    /// The liquid mesh's quality over the recorded steps
+    /// ([`crate::mesh_quality`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub liquid_mesh: Option<crate::mesh_quality::MeshQualitySummary>,
     /// Why the run ended before its end time (a termination request), if it
     /// did: the figures above are those of the steps taken.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -394,7 +398,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
 
     let result = step_loop(&mut coupling, &plan, args, &mut out, &mut recorder);
     // Stop the participants whatever happened, then close the recording.
-    let clean = matches!(&result, Ok(v) if v.5.is_none());
+    let clean = matches!(&result, Ok(v) if v.interrupted.is_none());
     let stop_err = if clean {
         coupling.shutdown().err()
     } else {
@@ -408,7 +412,15 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         None => BTreeMap::new(),
     };
     drop(_node);
-    let (steps, iterations, wall, wetting, tip, interrupted) = match result {
+    let LoopOutcome {
+        steps,
+        iterations,
+        wall_s: wall,
+        wetting,
+        tip,
+        liquid_mesh,
+        interrupted,
+    } = match result {
         Ok(v) => v,
         Err(e) => return Err(with_notes(e, &notes)),
     };
@@ -433,6 +445,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<RunSummary> {
         recorded,
         wetting,
         tip,
+        liquid_mesh,
         interrupted: interrupted.as_ref().map(ToString::to_string),
     };
     write_json(&out.file("summary.json")?, &serde_json::to_value(&summary)?)?;
@@ -472,22 +485,27 @@ fn attached_watch(run_id: &str, role: Role) -> ipc::Watch {
     })
 }
 
-/// What the stepping loop returns: steps, iterations, wall seconds, the
-/// wetting summary of a wetting scene, the probe-tip summary of a tip
-/// scene, and the termination request (SIGINT, SIGTERM) that ended it
-/// early, if one did: the summary of the steps taken is written all the
-/// same, and the run then fails with it.
-type LoopOutcome = (
-    u64,
-    u64,
-    f64,
-    Option<crate::wetting::WettingSummary>,
-    Option<crate::tip::TipSummary>,
-    Option<LinkError>,
-);
+/// What the stepping loop ends with. A termination request (SIGINT,
+/// SIGTERM) that ended it early is returned too: the summary of the steps
+/// taken is written all the same, and the run then fails with it.
+struct LoopOutcome {
+    /// Steps completed.
+    steps: u64,
+    /// Coupling iterations over them.
+    iterations: u64,
+    /// Wall time of the loop, s.
+    wall_s: f64,
+    /// A wetting scene's summary.
+    wetting: Option<crate::wetting::WettingSummary>,
+    /// A tip scene's summary.
+    tip: Option<crate::tip::TipSummary>,
+    /// The liquid mesh's quality over the recorded steps.
+    liquid_mesh: Option<crate::mesh_quality::MeshQualitySummary>,
+    /// The termination request, if one came.
+    interrupted: Option<LinkError>,
+}
 
-/// The stepping loop; returns (steps, iterations, wall seconds, the
-/// wetting summary of a wetting scene, the tip summary of a tip scene).
+/// The stepping loop.
 fn step_loop(
     coupling: &mut Coupling,
     plan: &Plan,
@@ -515,6 +533,7 @@ fn step_loop(
         } => Some(crate::tip::TipTracker::new(sp.path.last().map_or(0.0, |k| k.0))),
         _ => None,
     };
+    let mut quality = crate::mesh_quality::QualityWatch::default();
     let end_time = plan.time.end_time_s;
     let mut steps_csv = CsvSeries::create(
         &out.file("steps.csv")?,
@@ -564,6 +583,7 @@ fn step_loop(
         if let Some(tip) = tip.as_mut() {
             tip.observe(t, &ol);
         }
+        quality.observe(t, &ol);
         let mut cells = vec![step.to_string(), format!("{t:e}")];
         for n in names.iter() {
             let v = flat.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap_or(f64::NAN);
@@ -675,6 +695,9 @@ fn step_loop(
     }
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
+    if let Some(t) = &tracker {
+        t.plot_spreading(&out.file("contact-radius.png")?)?;
+    }
     let tip = match tip {
         Some(t) => {
             t.plot(&out.file("meniscus-height.png")?, &out.file("probe-force.png")?)?;
@@ -682,14 +705,15 @@ fn step_loop(
         }
         None => None,
     };
-    Ok((
-        completed,
+    Ok(LoopOutcome {
+        steps: completed,
         iterations,
-        wall,
-        tracker.map(crate::wetting::WettingTracker::finish),
+        wall_s: wall,
+        wetting: tracker.map(crate::wetting::WettingTracker::finish),
         tip,
+        liquid_mesh: quality.finish(),
         interrupted,
-    ))
+    })
 }
 
 /// The termination request an error is, or the error itself.

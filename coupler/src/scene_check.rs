@@ -2,6 +2,7 @@
 //! run would build (meshes, counts, quality, time steps), without running it.
 
 use anyhow::Result;
+use interface::exchange::Role;
 use interface::scene::{Bodies, Plan, SubstratePlan, TimeStep};
 use serde_json::json;
 use std::path::PathBuf;
@@ -186,8 +187,20 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
     }
     if let Bodies::Wetting { adhesion: a, .. } = &plan.bodies {
         println!(
-            "  adhesion:  LJ 12-6, sigma {:e} m, epsilon {:e} J, cutoff {:e} m, eta {}",
-            a.sigma_m, a.epsilon_j, a.cutoff_m, a.coarse_graining_eta
+            "  adhesion:  LJ 12-6, sigma {:e} m, epsilon {:e} J, cutoff {:e} m, eta {}{}",
+            a.sigma_m,
+            a.epsilon_j,
+            a.cutoff_m,
+            a.coarse_graining_eta,
+            if a.coarse_graining_auto {
+                format!(
+                    " (auto: the gap eta a0 = {:.4e} m and the cutoff eta r_c = {:.4e} m, resolved as on the 5 nm drop)",
+                    interface::adhesion::equilibrium_gap_truncated(&a.law(Role::Liquid)),
+                    a.coarse_graining_eta * a.cutoff_m
+                )
+            } else {
+                String::new()
+            }
         );
     }
     let w = &r["wetting"];

@@ -75,6 +75,13 @@ pub struct WettingSummary {
 /// The early spreading law of a contact-radius series (time s, radius m):
 /// (exponent, window in t - t0, t0) as in the module docs, or None.
 pub fn early_spreading_law(series: &[(f64, f64)]) -> Option<(f64, [f64; 2], f64)> {
+    let (window, t0) = early_window(series)?;
+    let range = [window[0].0.exp(), window[window.len() - 1].0.exp()];
+    crate::fit::slope(window).map(|n| (n, range, t0))
+}
+
+/// The samples (ln(t - t0), ln r) the early law is fitted to, and t0.
+fn early_window(series: &[(f64, f64)]) -> Option<(Vec<(f64, f64)>, f64)> {
     let first = series.iter().position(|s| s.1 > 0.0)?;
     let (t0, r0) = series[first];
     let r_max = series.iter().map(|s| s.1).fold(0.0, f64::max);
@@ -83,11 +90,7 @@ pub fn early_spreading_law(series: &[(f64, f64)]) -> Option<(f64, [f64; 2], f64)
         .filter(|s| s.0 > t0 && s.1 >= 2.0 * r0 && s.1 <= 0.8 * r_max)
         .map(|s| ((s.0 - t0).ln(), s.1.ln()))
         .collect();
-    if window.len() < 4 {
-        return None;
-    }
-    let range = [window[0].0.exp(), window[window.len() - 1].0.exp()];
-    crate::fit::slope(window).map(|n| (n, range, t0))
+    (window.len() >= 4).then_some((window, t0))
 }
 
 /// The cap of volume `volume_m3` with contact angle `theta_deg` (0 < theta < 180):
@@ -168,6 +171,45 @@ impl WettingTracker {
         if let Some(&r) = liquid.get("contact_radius_m").filter(|r| r.is_finite()) {
             self.radius.push((time_s, r));
         }
+    }
+
+    /// Writes the contact radius (m) against the time since first contact
+    /// (s), log-log, as a PNG (blue), with the early law's fitted line over
+    /// its window (red); nothing before two samples in contact.
+    pub fn plot_spreading(&self, png: &std::path::Path) -> anyhow::Result<()> {
+        let Some(first) = self.radius.iter().position(|s| s.1 > 0.0) else {
+            return Ok(());
+        };
+        let t0 = self.radius[first].0;
+        let (x, y): (Vec<f64>, Vec<f64>) = self.radius[first..]
+            .iter()
+            .filter(|s| s.0 > t0 && s.1 > 0.0)
+            .map(|s| (s.0 - t0, s.1))
+            .unzip();
+        if x.len() < 2 {
+            return Ok(());
+        }
+        let mut series = vec![crate::plot::Series {
+            x: &x,
+            y: &y,
+            colour: [20, 80, 200],
+        }];
+        // ln r = n ln(t - t0) + c through the window's mean.
+        let line = early_window(&self.radius).and_then(|(w, _)| {
+            let n = crate::fit::slope(w.iter().copied())?;
+            let mean = |f: fn(&(f64, f64)) -> f64| w.iter().map(f).sum::<f64>() / w.len() as f64;
+            let c = mean(|p| p.1) - n * mean(|p| p.0);
+            let ends = [w[0].0, w[w.len() - 1].0];
+            Some((ends.map(f64::exp), ends.map(|l| (n * l + c).exp())))
+        });
+        if let Some((lx, ly)) = &line {
+            series.push(crate::plot::Series {
+                x: lx,
+                y: ly,
+                colour: [200, 40, 40],
+            });
+        }
+        crate::plot::plot(png, "contact radius since first contact", "t_minus_t0_s", "radius_m", &series, true)
     }
 
     /// The summary after the last recorded step.

@@ -19,10 +19,14 @@
 //! cut into four by its edge midpoints, recursively, while the rule's
 //! integral of a cheap *indicator* density over it differs from the sum over
 //! its four children by more than `tolerance * scale * area` (`scale` the
-//! indicator's typical size). The indicator is the caller's (the adhesion
-//! uses the plate law's pressure at each point's gap to the partner); what
-//! is integrated with the resulting pieces is whatever the caller evaluates
-//! at their points (the full traction).
+//! indicator's typical size). With [`SurfaceQuadrature::refined`] the
+//! indicator is a cheap stand-in (against a rigid partner the adhesion uses
+//! the plate law's pressure at each point's gap) and what is integrated is
+//! evaluated at the resulting points afterwards; with
+//! [`SurfaceQuadrature::refined_with_values`] the indicator is the density
+//! itself (against a meshed partner, the traction's energy density), a
+//! tested piece is replaced by its four children, and the values at the
+//! kept pieces' points are returned with the rule.
 //!
 //! # Consistent loads
 //! A point at barycentric (l_c, l_1, l_2) of the fan triangle (c, p_k,
@@ -170,31 +174,79 @@ impl SurfaceQuadrature {
         indicator: impl Fn(Vec3) -> f64 + Sync,
         refinement: &Refinement,
     ) -> Self {
-        let per_face: Vec<Vec<Piece>> = faces
+        Self::gather(x, faces, |p, c, radius, f, out| {
+            if reaches(c, radius) {
+                for root in fan(f) {
+                    refine(root, p, &indicator, refinement, 0, None, &mut out.0);
+                }
+            }
+        })
+        .0
+    }
+
+    /// Pieces refined for the very density that is to be integrated, and
+    /// that density at each of their points (in point order), so nothing
+    /// is evaluated twice. `density_near(centre, radius)` prepares the
+    /// density for the points of the face held by that ball (a shared
+    /// neighbour search, say) and the most halvings the face may need (at
+    /// most `refinement.max_depth`; 0 keeps its four fan triangles uncut and
+    /// untested, where the caller knows the density is smooth and small), or
+    /// answers `None` where the density is zero on the whole ball (the face
+    /// gets no pieces). A piece is cut while
+    /// the density's integral over it by its own 3 points differs from the
+    /// sum over its four children by more than `tolerance * scale * area`;
+    /// once it agrees the children are kept (their 12 values are already
+    /// known and the finer), so every fan triangle that is kept has at
+    /// least 4 pieces. Faces run in parallel and are gathered in face order.
+    pub fn refined_with_values<F: FaceNodes + Sync, D: Fn(Vec3) -> f64>(
+        x: &[Vec3],
+        faces: &[F],
+        density_near: impl Fn(Vec3, f64) -> Option<(D, u32)> + Sync,
+        refinement: &Refinement,
+    ) -> (Self, Vec<f64>) {
+        Self::gather(x, faces, |p, c, radius, f, out| {
+            if let Some((density, depth)) = density_near(c, radius) {
+                let r = Refinement {
+                    max_depth: depth.min(refinement.max_depth),
+                    ..*refinement
+                };
+                for root in fan(f) {
+                    refine_with_values(root, p, &density, &r, 0, None, out);
+                }
+            }
+        })
+    }
+
+    /// Runs `per_face(corners, centre, radius, face, (pieces, values))` for
+    /// every face in parallel and gathers the pieces and values in face order.
+    fn gather<F: FaceNodes + Sync>(
+        x: &[Vec3],
+        faces: &[F],
+        per_face: impl Fn(&[Vec3; 4], Vec3, f64, u32, &mut (Vec<Piece>, Vec<f64>)) + Sync,
+    ) -> (Self, Vec<f64>) {
+        let per_face: Vec<(Vec<Piece>, Vec<f64>)> = faces
             .par_iter()
             .enumerate()
             .map(|(f, face)| {
                 let p = face.corners().map(|n| x[n]);
-                let mut out = Vec::new();
                 let c = ((p[0] + p[1]) + (p[2] + p[3])) * 0.25;
                 let radius = p.iter().map(|q| (q - c).norm()).fold(0.0, f64::max);
-                if !reaches(c, radius) {
-                    return out;
-                }
-                for root in fan(f as u32) {
-                    refine(root, &p, &indicator, refinement, 0, None, &mut out);
-                }
+                let mut out = (Vec::new(), Vec::new());
+                per_face(&p, c, radius, f as u32, &mut out);
                 out
             })
             .collect();
-        let mut pieces = Vec::with_capacity(per_face.iter().map(Vec::len).sum());
+        let n_pieces = per_face.iter().map(|v| v.0.len()).sum();
+        let mut pieces = Vec::with_capacity(n_pieces);
+        let mut values = Vec::with_capacity(per_face.iter().map(|v| v.1.len()).sum());
         let mut offsets = Vec::with_capacity(faces.len() + 1);
-        for v in per_face {
+        for (p, v) in per_face {
             offsets.push(pieces.len() as u32);
-            pieces.extend(v);
+            pieces.extend(p);
+            values.extend(v);
         }
         offsets.push(pieces.len() as u32);
-        Self { pieces, offsets }
+        (Self { pieces, offsets }, values)
     }
 
     /// Number of faces.
@@ -324,6 +376,52 @@ fn refine(
     }
 }
 
+/// [`refine`] for [`SurfaceQuadrature::refined_with_values`]: pushes the
+/// leaves and the density at their points; `known` is the piece's own
+/// point values when the parent already has them.
+fn refine_with_values(
+    piece: Piece,
+    p: &[Vec3; 4],
+    density: &impl Fn(Vec3) -> f64,
+    r: &Refinement,
+    depth: u32,
+    known: Option<[f64; POINTS_PER_PIECE]>,
+    out: &mut (Vec<Piece>, Vec<f64>),
+) {
+    let Some(points) = piece.surface_points(p) else {
+        // A degenerate fan triangle: zero-area points (see `points_into`).
+        out.0.push(piece);
+        out.1.extend([0.0; POINTS_PER_PIECE]);
+        return;
+    };
+    let values = known.unwrap_or_else(|| points.map(|(q, _)| density(q.x)));
+    if depth >= r.max_depth {
+        out.0.push(piece);
+        out.1.extend(values);
+        return;
+    }
+    let da = points[0].0.da;
+    let coarse: f64 = values.iter().sum::<f64>() * da;
+    let children = piece.children();
+    // Children lie in their parent's fan triangle, which is not degenerate:
+    // 4 x 3 points of a quarter of the weight each.
+    let fine: [[f64; POINTS_PER_PIECE]; 4] = std::array::from_fn(|k| {
+        children[k]
+            .surface_points(p)
+            .map_or([0.0; POINTS_PER_PIECE], |pts| pts.map(|(q, _)| density(q.x)))
+    });
+    let sum: f64 = fine.iter().map(|v| v.iter().sum::<f64>()).sum::<f64>() * 0.25 * da;
+    let area = POINTS_PER_PIECE as f64 * da;
+    for (c, v) in children.into_iter().zip(fine) {
+        if (sum - coarse).abs() <= r.tolerance * r.scale * area {
+            out.0.push(c);
+            out.1.extend(v);
+        } else {
+            refine_with_values(c, p, density, r, depth + 1, Some(v), out);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -432,5 +530,42 @@ mod tests {
         let near = SurfaceQuadrature::refined(&x, &f, |c, _| c.x < 1.0, ridge, &r);
         assert_eq!((near.active_faces(), near.face_count()), (1, 2));
         assert_eq!(near.points(&x, &f), rule.points(&x, &f)[..near.point_count()].to_vec());
+    }
+
+    #[test]
+    fn refinement_with_values_keeps_the_values_it_computed() {
+        let (x, f) = faces();
+        let ridge = |p: Vec3| (-((p.x - 0.3) / 0.02).powi(2)).exp();
+        let r = Refinement {
+            tolerance: 1e-5,
+            scale: 1.0,
+            max_depth: 7,
+        };
+        // The first face is refined; the second is declared smooth (depth 0).
+        let (rule, values) = SurfaceQuadrature::refined_with_values(&x, &f, |c, _| Some((ridge, if c.x < 1.0 { 7 } else { 0 })), &r);
+        let pts = rule.points(&x, &f);
+        assert_eq!(values.len(), pts.len());
+        assert!(pts.iter().zip(&values).all(|(q, v)| ridge(q.x).to_bits() == v.to_bits()));
+        let per_face: Vec<usize> = rule.offsets.windows(2).map(|w| (w[1] - w[0]) as usize).collect();
+        assert_eq!(per_face[1], 4, "depth 0: the plain fan");
+        assert!(per_face[0] > 16, "the ridge's face is cut below its children: {per_face:?}");
+        let area: f64 = pts.iter().map(|q| q.da).sum();
+        let plain: f64 = SurfaceQuadrature::uniform(2).points(&x, &f).iter().map(|q| q.da).sum();
+        assert!((area / plain - 1.0).abs() < 1e-12, "pieces tile the fans: {area} vs {plain}");
+        // Against the ridge on a fine uniform refinement of the first face.
+        let fine = Refinement {
+            tolerance: -1.0,
+            scale: 1.0,
+            max_depth: 8,
+        };
+        let fine_rule = SurfaceQuadrature::refined(&x, &f[..1], |_, _| true, ridge, &fine);
+        let reference: f64 = fine_rule.points(&x, &f[..1]).iter().map(|q| ridge(q.x) * q.da).sum();
+        let first = 3 * per_face[0];
+        let adaptive: f64 = pts[..first].iter().zip(&values).map(|(q, v)| v * q.da).sum();
+        assert!(((adaptive - reference) / reference).abs() < 1e-3, "{adaptive} vs {reference}");
+        // No density on a face: no pieces.
+        let (none, v) = SurfaceQuadrature::refined_with_values(&x, &f, |c, _| (c.x < 1.0).then_some((ridge, 7)), &r);
+        assert_eq!((none.active_faces(), v.len()), (1, none.point_count()));
+        assert_eq!(&v[..], &values[..first]);
     }
 }

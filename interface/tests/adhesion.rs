@@ -980,3 +980,78 @@ fn batched_energy_densities_equal_per_point() -> Result<(), Box<dyn std::error::
     }
     Ok(())
 }
+
+/// A drop resting on a plate: a cube-sphere of 2.5 nm whose cap below a
+/// third of its radius is pressed flat onto the law's equilibrium gap above
+/// a flat patch, both of elements near the paper's 0.8 nm. Where the flat
+/// contact meets the free surface (the contact line) the gap goes from 0.2
+/// to 1 nm within one face, and inside the contact it sits at the law's
+/// zero, where pm changes of the gap change the traction by 8.5e19 Pa/m.
+fn drop_on_patch(law: &LjParams) -> [(Vec<Vec3>, Vec<[u32; 4]>); 2] {
+    let r = 2.5 * NM;
+    let a0 = equilibrium_gap_truncated(law);
+    let mut drop = cube_sphere([0.11 * NM, 0.07 * NM, 0.0], r, 6);
+    let flat = -r / 3.0;
+    for x in drop.0.iter_mut() {
+        x[2] = x[2].max(flat) - flat + a0;
+    }
+    let patch = flat_patch(4.2 * NM, 0.7 * NM);
+    [(v3s(&drop.0), drop.1), (v3s(&patch.0), patch.1)]
+}
+
+/// Action and reaction through the user's path: each body integrates the
+/// other's traction over its own faces with `PreparedPartner::target_loads`,
+/// and the two forces cancel, |F_drop + F_patch| / Σ|t| da, to 1e-3 (the
+/// drop is closed, so the exact double integrals cancel; measured 1.9e-4).
+/// The plain rule (4 fan triangles, 12 points per face, the same tractions)
+/// is off by more than 10 times as much (measured 5.3e-3). The tractions
+/// the refinement computed are the partner's tractions at the rule's
+/// points, bit for bit.
+#[test]
+fn target_loads_balance_across_a_contact_line() -> Result<(), Box<dyn std::error::Error>> {
+    let law = law();
+    let [(dx, df), (px, pf)] = drop_on_patch(&law);
+    let on_drop = PreparedPartner::new(
+        &law,
+        &Partner::Mesh {
+            positions: &px,
+            faces: &pf,
+        },
+    )?;
+    let on_patch = PreparedPartner::new(
+        &law,
+        &Partner::Mesh {
+            positions: &dx,
+            faces: &df,
+        },
+    )?;
+    let (ld, lp) = (on_drop.target_loads(&dx, &df)?, on_patch.target_loads(&px, &pf)?);
+    let imbalance = |fa: Vec3, fb: Vec3, scale: f64| (fa + fb).norm() / scale;
+    let scale = ld.force_abs_n().max(lp.force_abs_n());
+    let adaptive = imbalance(ld.force(), lp.force(), scale);
+    let plain = |partner: &PreparedPartner, x: &[Vec3], f: &[[u32; 4]]| -> Result<Vec3, AdhesionError> {
+        let points = fem::SurfaceQuadrature::uniform(f.len()).points(x, f);
+        let t = partner.tractions(&points)?;
+        Ok(t.iter().zip(&points).map(|(t, q)| t * q.da).sum())
+    };
+    let fixed = imbalance(plain(&on_drop, &dx, &df)?, plain(&on_patch, &px, &pf)?, scale);
+    println!(
+        "drop {:+.4e} N, patch {:+.4e} N (z); imbalance {adaptive:.2e} adaptive ({} and {} points), {fixed:.2e} plain",
+        ld.force().z,
+        lp.force().z,
+        ld.points.len(),
+        lp.points.len()
+    );
+    assert!(ld.force().z < -1e-9, "the patch pulls the drop down: {}", ld.force());
+    assert!(adaptive < 1e-3, "{adaptive:e}");
+    assert!(fixed > 10.0 * adaptive, "the plain rule {fixed:e} against {adaptive:e}");
+    for loads in [&ld, &lp] {
+        let partner = if std::ptr::eq(loads, &ld) { &on_drop } else { &on_patch };
+        let fresh = partner.tractions(&loads.points)?;
+        assert!(fresh
+            .iter()
+            .zip(&loads.tractions)
+            .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+    }
+    Ok(())
+}

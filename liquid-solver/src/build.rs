@@ -237,8 +237,8 @@ mod tests {
         let plan = Plan::from_toml_str(&text, "test", std::path::Path::new(".")).unwrap();
         let b = LiquidBuild::from_plan(&plan).unwrap();
         let lowest = b.mesh.nodes.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-        assert!(lowest > 0.5e-9 && lowest < 0.8e-9, "{lowest:e}");
-        let low = text.replace("center_m = [0.0, 0.0, 5.01864e-6]", "center_m = [0.0, 0.0, 5.0006e-6]");
+        assert!((lowest / 0.25e-6 - 1.0).abs() < 1e-3, "{lowest:e}");
+        let low = text.replace("center_m = [0.0, 0.0, 5.26804e-6]", "center_m = [0.0, 0.0, 5.0006e-6]");
         let plan = Plan::from_toml_str(&low, "test", std::path::Path::new(".")).unwrap();
         let err = LiquidBuild::from_plan(&plan).unwrap_err().to_string();
         assert!(

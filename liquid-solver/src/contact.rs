@@ -13,7 +13,8 @@
 //!
 //! * `contact_angle_deg`: the apparent angle of the spherical cap fitted (linear
 //!   least squares, `|x - c|^2 = R^2`) to the surface nodes more than
-//!   [`CAP_FIT_HEIGHT_M`] above the plane, where it meets the plane:
+//!   [`CAP_FIT_HEIGHT_M`] (times a coarse-grained law's eta) above the
+//!   plane, where it meets the plane:
 //!   cos(theta) = -(c - p0).e / R.
 //! * `tilt_angle_deg`: the seed's definition, the mean over contact-line edges
 //!   of the angle between the plane and the free face on the edge,
@@ -31,8 +32,9 @@ use fem::Quad;
 use nalgebra::{Matrix4, Vector4};
 use std::collections::BTreeMap;
 
-/// Only nodes this far above the solid's plane enter the cap fit, m: the
-/// apparent angle is that of the free surface away from the contact zone.
+/// Only nodes this far above the solid's plane enter the cap fit, m, at the
+/// molecular scale (a coarse-grained law's eta times it): the apparent angle
+/// is that of the free surface away from the contact zone.
 pub const CAP_FIT_HEIGHT_M: f64 = 1e-9;
 
 /// The surface edges and the faces on each side of them.
@@ -161,7 +163,15 @@ pub struct ContactMeasures {
 
 /// Measures the contact of the surface `faces` at positions `x` with
 /// wetting `wetting`, against the plane through `p0` with unit normal `e`.
-pub fn measure(x: &[Vec3], faces: &[Quad], edges: &SurfaceEdges, wetting: &[FaceWetting], p0: Vec3, e: Vec3) -> ContactMeasures {
+pub fn measure(
+    x: &[Vec3],
+    faces: &[Quad],
+    edges: &SurfaceEdges,
+    wetting: &[FaceWetting],
+    p0: Vec3,
+    e: Vec3,
+    cap_fit_height_m: f64,
+) -> ContactMeasures {
     let wetted: Vec<bool> = wetting.iter().map(|w| w.w >= 0.5).collect();
     let line = edges.contact_line(&wetted);
     // Wetted area and its centroid.
@@ -205,7 +215,7 @@ pub fn measure(x: &[Vec3], faces: &[Quad], edges: &SurfaceEdges, wetting: &[Face
     let high: Vec<Vec3> = surface
         .iter()
         .map(|&n| x[n])
-        .filter(|p| (p - p0).dot(&e) > CAP_FIT_HEIGHT_M)
+        .filter(|p| (p - p0).dot(&e) > cap_fit_height_m)
         .collect();
     let (angle, cap_r, base_r) = match fit_sphere(&high) {
         Some((c, r)) => {
@@ -348,7 +358,7 @@ mod tests {
             })
             .collect();
         let edges = SurfaceEdges::new(&faces);
-        let m = measure(x, &faces, &edges, &wetting, Vec3::zeros(), Vec3::z());
+        let m = measure(x, &faces, &edges, &wetting, Vec3::zeros(), Vec3::z(), CAP_FIT_HEIGHT_M);
         assert!((m.contact_angle_deg - 50.0).abs() < 0.01, "{m:?}");
         assert!((m.contact_radius_m / b - 1.0).abs() < 1e-6, "{m:?}");
         assert!((m.wetted_area_m2 / (std::f64::consts::PI * b * b) - 1.0).abs() < 0.01, "{m:?}");

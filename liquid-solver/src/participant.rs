@@ -4,10 +4,10 @@
 //! Each coupling step, with the partner frozen (unilateral traction
 //! approximation, seed eq. (3.31)), the partner is prepared once
 //! ([`PreparedPartner`]; law with beta_k = liquid, beta_l = solid) and the
-//! liquid surface is cut into its target-side quadrature for it
-//! ([`PreparedPartner::target_quadrature`]: the faces' fan triangles,
-//! refined where the gap changes across a face). Faces that cannot reach
-//! the partner stay dry and get no points.
+//! partner's tractions are taken on the liquid surface's target-side
+//! quadrature ([`PreparedPartner::target_loads`]: the faces' fan triangles,
+//! refined where the traction changes across a face). Faces that cannot
+//! reach the partner stay dry and get no points.
 //!
 //! # Multiple time steps: the adhesion integral once per coupling step
 //! The adhesion is the costly force (a surface integral over the partner at
@@ -54,13 +54,13 @@
 
 use crate::build::LiquidBuild;
 use crate::capillarity::FaceWetting;
-use crate::contact::{measure, meniscus, SurfaceEdges};
+use crate::contact::{measure, meniscus, SurfaceEdges, CAP_FIT_HEIGHT_M};
 use crate::error::LiquidError;
 use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
-use fem::{SurfaceMesh, SurfacePoint, SurfaceQuadrature};
+use fem::{SurfaceMesh, SurfacePoint};
 use interface::adhesion::{
-    equilibrium_gap_truncated, plate_energy_truncated, plate_gap_stiffness_truncated, LjParams, PreparedPartner, WettingSwitch,
+    equilibrium_gap_truncated, plate_energy_truncated, plate_gap_stiffness_truncated, LjParams, PreparedPartner, TargetLoads, WettingSwitch,
 };
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
@@ -180,9 +180,10 @@ pub struct LiquidParticipant {
     /// the order the solid presents them (`InterfaceState::partners`: the
     /// body, then its support plate); every sum over partners runs in it.
     partners: Vec<PreparedPartner>,
-    /// The surface quadrature of the last step for each partner: refined
-    /// where the gap to it changes across a face, decided at the step's start.
-    rules: Vec<SurfaceQuadrature>,
+    /// Each partner's tractions at the step's start and the surface
+    /// quadrature they are integrated with (refined where they change across
+    /// a face; [`PreparedPartner::target_loads`]).
+    loads: Vec<TargetLoads>,
     /// Σ_q |t_q| da_q of the last substep's adhesion, N: the scale the
     /// balance of the two sides' forces is judged against.
     force_abs_n: f64,
@@ -219,6 +220,9 @@ pub struct LiquidParticipant {
     /// The axis of an l = 2 shape perturbation, for the axial deformation
     /// observable (the oscillating drop's signal); None for an unperturbed drop.
     deformation_axis: Option<Vec3>,
+    /// Only surface nodes this far above the solid's plane enter the cap
+    /// fit, m ([`CAP_FIT_HEIGHT_M`] times the coarse-graining factor).
+    cap_fit_height_m: f64,
 }
 
 pub use interface::guard::APPROACH_GAP_FRACTION;
@@ -270,6 +274,11 @@ impl LiquidParticipant {
         };
         let mut p = Self::new(solver, law);
         p.solid = solid;
+        if let Bodies::Wetting { adhesion, .. } = &plan.bodies {
+            // The cap fit stays as far from the contact zone, measured in the
+            // coarse-grained law's own lengths.
+            p.cap_fit_height_m = CAP_FIT_HEIGHT_M * adhesion.coarse_graining_eta;
+        }
         p.deformation_axis = (build.l2_perturbation != 0.0).then_some(build.perturbation_axis);
         // A rigid plate (and a sphere with its support plate) is known
         // before the first step: its wetting and energy ledger hold from
@@ -317,7 +326,7 @@ impl LiquidParticipant {
         let velocities = surface.gather(solver.velocities());
         let stable = solver.stable_time_step().dt_s;
         let mut p = Self {
-            rules: Vec::new(),
+            loads: Vec::new(),
             state: InterfaceState::mesh(solver.time_s(), faces.clone(), positions, velocities),
             stable_dt_s: stable,
             bulk_dt_s: stable,
@@ -337,6 +346,7 @@ impl LiquidParticipant {
             checkpoint: None,
             pool: None,
             deformation_axis: None,
+            cap_fit_height_m: CAP_FIT_HEIGHT_M,
         };
         p.gather();
         p
@@ -403,19 +413,22 @@ impl LiquidParticipant {
         self.solver.clear_external_forces();
         let mut sums = vec![(Vec3::zeros(), 0.0); self.faces.len()];
         self.force_abs_n = 0.0;
-        for (partner, rule) in partners.iter().zip(&self.rules) {
-            let points = self.solver.surface_points_with(rule);
-            let t = partner.tractions(&points)?;
-            self.solver.add_surface_tractions_with(rule, &points, &t)?;
+        for load in &self.loads {
+            let TargetLoads {
+                rule,
+                points,
+                tractions: t,
+            } = load;
+            self.solver.add_surface_tractions_with(rule, points, t)?;
             if partners.len() == 1 {
-                sums = rule.face_sums(&t, &points);
+                sums = rule.face_sums(t, points);
             } else {
-                for (s, (f, a)) in sums.iter_mut().zip(rule.face_sums(&t, &points)) {
+                for (s, (f, a)) in sums.iter_mut().zip(rule.face_sums(t, points)) {
                     // The face's area once (the rules share the faces), its force from each.
                     *s = (s.0 + f, s.1.max(a));
                 }
             }
-            self.force_abs_n += t.iter().zip(&points).map(|(t, q)| t.norm() * q.da).sum::<f64>();
+            self.force_abs_n += load.force_abs_n();
         }
         (self.state.tractions, self.state.force) = nodal_tractions(&self.faces, self.surface.nodes.len(), &sums);
         if let Some(switch) = &self.switch {
@@ -435,11 +448,8 @@ impl LiquidParticipant {
             self.apply_partner_loads(partners)?;
             self.wall_model(partners)
         };
-        if let (SolidShape::Sphere { .. }, Some(sphere), Some(switch)) = (self.solid, partners.first(), &self.switch) {
-            let points = self.solver.surface_points_with(&self.rules[0]);
-            let t = sphere.tractions(&points)?;
-            let adhesion: Vec3 = t.iter().zip(&points).map(|(t, q)| t * q.da).sum();
-            self.sphere_impulse += (adhesion + self.sphere_wetting_force(partners, switch)) * dt;
+        if let (SolidShape::Sphere { .. }, Some(sphere), Some(switch)) = (self.solid, self.loads.first(), &self.switch) {
+            self.sphere_impulse += (sphere.force() + self.sphere_wetting_force(partners, switch)) * dt;
         }
         let n = substeps(dt, 1.0 / (self.bulk_dt_s.powi(-2) + model.stable_dt_s.powi(-2)).sqrt());
         self.substep_dt_s = dt / n as f64;
@@ -673,7 +683,11 @@ impl Participant for LiquidParticipant {
             None => Vec::new(),
         };
         let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
-        self.rules = prepared.iter().map(|p| p.target_quadrature(x, faces)).collect();
+        self.loads = prepared
+            .iter()
+            .map(|p| p.target_loads(x, faces))
+            .collect::<Result<_, _>>()
+            .map_err(|e| ParticipantError::Partner(e.to_string()))?;
         let r = match &pool {
             Some(p) => p.install(|| self.take_step(dt, &prepared)),
             None => self.take_step(dt, &prepared),
@@ -720,6 +734,7 @@ impl Participant for LiquidParticipant {
         o.insert("volume_m3".into(), fem::surface::enclosed_volume(x, faces));
         o.insert("kinetic_energy_j".into(), self.solver.kinetic_energy_j());
         o.insert("surface_area_m2".into(), fem::surface::total_area(x, faces));
+        o.insert("min_scaled_jacobian".into(), self.solver.min_scaled_jacobian());
         // The adhesion at the current positions against the partner of the
         // last step: the configuration a serial solid step evaluates too, so
         // the two sides' forces compare action with reaction.
@@ -728,11 +743,9 @@ impl Participant for LiquidParticipant {
             .partners
             .iter()
             .map(|p| {
-                let points = self.solver.surface_points_with(&p.target_quadrature(x, faces));
-                let t = p.tractions(&points).ok()?;
-                let f = t.iter().zip(points.iter()).map(|(t, q)| t * q.da).sum::<Vec3>();
-                let a: f64 = t.iter().zip(points.iter()).map(|(t, q)| t.norm() * q.da).sum();
-                Some((points, f, a))
+                let loads = p.target_loads(x, faces).ok()?;
+                let (f, a) = (loads.force(), loads.force_abs_n());
+                Some((loads.points, f, a))
             })
             .collect();
         let per_partner = per_partner.filter(|v| !v.is_empty());
@@ -760,7 +773,7 @@ impl Participant for LiquidParticipant {
             o.insert("axial_deformation_m".into(), crate::diagnostics::axial_deformation(&m, v, axis));
         }
         if let Some((p0, e)) = self.plane() {
-            let m = measure(x, faces, &self.edges, self.solver.face_wetting(), p0, e);
+            let m = measure(x, faces, &self.edges, self.solver.face_wetting(), p0, e, self.cap_fit_height_m);
             o.insert("contact_angle_deg".into(), m.contact_angle_deg);
             o.insert("tilt_angle_deg".into(), m.tilt_angle_deg);
             o.insert("contact_radius_m".into(), m.contact_radius_m);

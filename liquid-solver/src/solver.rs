@@ -549,6 +549,19 @@ impl LiquidSolver {
         &self.model.mesh
     }
 
+    /// The smallest scaled Jacobian of any element at the current positions
+    /// (`fem::quality::scaled_jacobian`: 1 for a brick however flat, falling
+    /// as its corners shear, 0 for a collapsed corner, negative inverted).
+    pub fn min_scaled_jacobian(&self) -> f64 {
+        let x = &self.state.positions_m;
+        self.model
+            .mesh
+            .elements
+            .iter()
+            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| x[n])))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The liquid's boundary faces (outward oriented), in the order of
     /// [`fem::HexMesh::boundary_quads`]; per-face data is indexed alike.
     pub fn surface_faces(&self) -> &[Quad] {

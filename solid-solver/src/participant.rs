@@ -5,7 +5,7 @@
 //! Each coupling step, with the partner frozen (unilateral traction
 //! approximation, seed eq. (3.32)): the elastic substrate evaluates the
 //! partner's adhesive traction at the points of its target-side quadrature
-//! ([`interface::adhesion::PreparedPartner::target_quadrature`]), adds the
+//! ([`interface::adhesion::PreparedPartner::target_loads`]), adds the
 //! reaction of the liquid's wetting energy and holds the nodal forces over
 //! the step's substeps; a rigid body evaluates the closed form at the
 //! partner's points to get its reaction force. Then it advances (the elastic

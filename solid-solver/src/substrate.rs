@@ -16,7 +16,7 @@ use crate::rigid::{RigidPlate, RigidSphere};
 use crate::statics::{solve_static, StaticOptions};
 use crate::{SolidError, Vec3};
 use fem::{SurfacePoint, SurfaceQuadrature};
-use interface::adhesion::{LjParams, Partner, PartnerMesh, PreparedPartner, WettingReaction};
+use interface::adhesion::{LjParams, Partner, PartnerMesh, PreparedPartner, TargetLoads, WettingReaction};
 use interface::exchange::{Face, Geometry, InterfaceState};
 
 /// A substrate of any kind.
@@ -56,7 +56,7 @@ pub struct Adhesion {
     /// the partner's (rigid).
     pub tractions: Vec<Vec3>,
     /// The points the tractions act at (own or partner's, as above): the
-    /// target-side adaptive rule of [`PreparedPartner::target_quadrature`].
+    /// target-side adaptive rule of [`PreparedPartner::target_loads`].
     pub points: Vec<SurfacePoint>,
     /// Per face of the surface the points lie on (own or partner's): the
     /// force Σ t da, N, and the area Σ da, m².
@@ -257,7 +257,7 @@ impl Substrate {
     /// and quads), frozen over the coming step (unilateral approximation,
     /// seed (3.30)-(3.32)). The surface that feels the tractions is
     /// integrated with the adaptive target-side rule
-    /// ([`PreparedPartner::target_quadrature`]), so that this side's force
+    /// ([`PreparedPartner::target_loads`]), so that this side's force
     /// and the partner's are action and reaction.
     ///
     /// * Elastic: the traction (2.15)-(2.16) from the partner at this
@@ -289,9 +289,11 @@ impl Substrate {
                 let partner = PreparedPartner::new(law, &Partner::Mesh { positions, faces })?;
                 let x = e.positions();
                 let quads = &e.interface().quads;
-                let rule = partner.target_quadrature(x, quads);
-                let points = rule.points(x, quads);
-                let t = partner.tractions(&points)?;
+                let TargetLoads {
+                    rule,
+                    points,
+                    tractions: t,
+                } = partner.target_loads(x, quads)?;
                 let mut f = vec![Vec3::zeros(); x.len()];
                 rule.add_forces(quads, &points, &t, &mut f);
                 let force = f.iter().sum();

@@ -109,7 +109,8 @@ fn bad_scenes_and_files_are_refused_quickly_and_by_name() {
     refuses(&["scene", "check", &huge], 2, quick, &["liquid.divisions", "GiB"]);
     // A micrometre drop whose volume scaling pushes it into the rigid plate.
     let large = std::fs::read_to_string(scene("large-droplet.toml")).unwrap();
-    let sunk = write_scene(&d, "sunk.toml", &large.replace("5.01864e-6", "5.0006e-6"));
+    assert!(large.contains("5.26804e-6"), "the scene's centre changed");
+    let sunk = write_scene(&d, "sunk.toml", &large.replace("5.26804e-6", "5.0006e-6"));
     let sunk_out = d.join("sunk-out");
     let sunk_out = sunk_out.to_str().unwrap();
     for verb in [

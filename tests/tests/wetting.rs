@@ -10,32 +10,31 @@ fn column(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
 }
 
-/// The default spreading scene at the seed's 5 fs, 200 steps (1 ps): the
-/// drop starts 0.25 nm above the copper and is pulled onto it. Bar: 1e-2
-/// for the adhesion (measured 1.1e-3 over the first 100 steps, 3.0e-3 by
-/// step 300; without the target-side refinement on the fan triangles, 2x2
-/// Gauss points on the bilinear faces, it was 2.5e-2 and more); 1e-12 for
-/// the wetting forces, which both sides compute from the same closest
-/// points. At the scene's automatic step (about 115 fs) isolated recorded
-/// steps reach 1e-2 to 2.4e-2, where the target-side refinement stops too
-/// early at its tolerance 1e-3 (see the README), so that step is not held here.
+/// The default spreading scene at its automatic step, every step recorded
+/// for its first 140 (7 ps): the drop starts 0.25 nm above the copper and
+/// is pulled onto it, and rings of faces join the contact at about 4, 5.5
+/// and 6 ps. Bars: 1e-2 at every step and a median of 1.5e-3 for the
+/// adhesion (measured: largest 5.0e-3 at step 137, median 1.0e-3; with
+/// the target-side rule refined for the plate law at the gap instead of
+/// the traction itself, 2.47e-2 at step 123, 14 steps above 1e-2 and
+/// median 2.2e-3); 1e-12 for the wetting forces, which both sides compute
+/// from the same closest points.
 #[test]
 fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
     let d = scratch("wetting-balance");
     let out = d.join("run");
-    let text = std::fs::read_to_string(repo().join("scenes/droplet-spreading.toml")).unwrap();
+    let scene = repo().join("scenes/droplet-spreading.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
     assert!(text.contains("dt_s = \"auto\""), "the scene's time step changed");
-    let scene = d.join("spreading-5fs.toml");
-    std::fs::write(&scene, text.replace("dt_s = \"auto\"", "dt_s = 5.0e-15")).unwrap();
     let o = coupler(&[
         "run",
         scene.to_str().unwrap(),
         "--in-process",
         "--quiet",
         "--max-steps",
-        "200",
+        "140",
         "--record-every",
-        "10",
+        "1",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -43,6 +42,7 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
     let (h, rows) = observables_csv(&out);
     let c = |n: &str| column(&h, n);
     let mut worst: f64 = 0.0;
+    let mut all = Vec::new();
     let mut worst_wetting: f64 = 0.0;
     for r in &rows[1..] {
         let v = |side: &str, what: &str| {
@@ -55,8 +55,9 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
         let sum = |a: [f64; 3], b: [f64; 3]| ((a[0] + b[0]).powi(2) + (a[1] + b[1]).powi(2) + (a[2] + b[2]).powi(2)).sqrt();
         let (fl, fs) = (v("liquid", "adhesion_force"), v("solid", "adhesion_force"));
         let scale = r[c("liquid.adhesion_force_abs_n")].max(r[c("solid.adhesion_force_abs_n")]);
-        assert!(fl[2] < -1e-9 && fs[2] > 1e-9, "the copper pulls the drop down: {fl:?} {fs:?}");
+        assert!(fl[2] < -1e-10 && fs[2] > 1e-10, "the copper pulls the drop down: {fl:?} {fs:?}");
         worst = worst.max(sum(fl, fs) / scale);
+        all.push(sum(fl, fs) / scale);
         let (wl, ws) = (v("liquid", "wetting_force"), v("solid", "wetting_force"));
         assert!(
             wl[2] > 1e-10,
@@ -64,8 +65,14 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
         );
         worst_wetting = worst_wetting.max(sum(wl, ws) / wl[2]);
     }
-    println!("largest |F_l + F_s| / sum |t| da = {worst:.3e}; wetting forces {worst_wetting:.3e}");
+    all.sort_by(f64::total_cmp);
+    let median = all[all.len() / 2];
+    println!(
+        "{} steps: largest |F_l + F_s| / sum |t| da = {worst:.3e}, median {median:.3e}; wetting forces {worst_wetting:.3e}",
+        all.len()
+    );
     assert!(worst < 1e-2, "adhesion imbalance {worst:e}");
+    assert!(median < 1.5e-3, "median adhesion imbalance {median:e}");
     assert!(worst_wetting < 1e-12, "wetting imbalance {worst_wetting:e}");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let w = &summary["wetting"];

@@ -13,13 +13,13 @@
 //!   elements. Per element-step.
 //! * **adhesion**: one exchange of both sides against a drop on the
 //!   substrate, per interface point (the target points of the target-side
-//!   rule, `PreparedPartner::target_quadrature`). The drop is the liquid
+//!   rule, `PreparedPartner::target_loads`). The drop is the liquid
 //!   mesh of the level with the cap below z = -R/2 pressed flat onto the
 //!   equilibrium gap above the substrate's top (a spread drop: contact
 //!   radius 0.87 R). The liquid side makes the calls its participant makes
 //!   per exchange (prepare the substrate's top as the partner, the rule over
-//!   the drop's surface, the tractions -u n at its points and their nodal
-//!   forces, every face's gap for its wetted fraction); the solid side is
+//!   the drop's surface refined for the tractions -u n at its points, their
+//!   nodal forces, every face's gap for its wetted fraction); the solid side is
 //!   `Substrate::adhesion_from_partner` with the wetting reaction. Two
 //!   series: the interface grows at the paper's element size (drop radius
 //!   and substrate radius grow with the divisions), and the paper's drop
@@ -40,7 +40,7 @@ use anyhow::{bail, Context};
 use fem::generators::{cube_sphere, o_grid_cylinder};
 use fem::surface::SurfaceMesh;
 use fem::{HexMesh, Quad, Vec3};
-use interface::adhesion::{equilibrium_gap_truncated, LjParams, Partner, PreparedPartner, WettingReaction, WettingSwitch};
+use interface::adhesion::{equilibrium_gap_truncated, LjParams, Partner, PreparedPartner, TargetLoads, WettingReaction, WettingSwitch};
 use interface::exchange::Face;
 use interface::participant::Participant;
 use interface::scene::DEFAULT_SAFETY_FACTOR;
@@ -300,14 +300,12 @@ fn adhesion(series: &'static str, (n, m): (usize, usize), drop_r: f64, [ns, rs]:
         )?;
         t[0] = t0.elapsed().as_secs_f64();
         let t0 = Instant::now();
-        let rule = partner.target_quadrature(&x, &quads);
+        let TargetLoads { rule, points, tractions } = partner.target_loads(&x, &quads)?;
         t[1] = t0.elapsed().as_secs_f64();
         let t0 = Instant::now();
-        let points = rule.points(&x, &quads);
-        let tr = partner.tractions(&points)?;
         let mut f = vec![Vec3::zeros(); x.len()];
-        rule.add_forces(&quads, &points, &tr, &mut f);
-        std::hint::black_box((rule.face_sums(&tr, &points), f));
+        rule.add_forces(&quads, &points, &tractions, &mut f);
+        std::hint::black_box((rule.face_sums(&tractions, &points), f));
         t[2] = t0.elapsed().as_secs_f64();
         let t0 = Instant::now();
         let gaps: Vec<Option<(f64, Vec3)>> = quads
@@ -356,7 +354,7 @@ fn adhesion(series: &'static str, (n, m): (usize, usize), drop_r: f64, [ns, rs]:
         wall_s: liquid_wall + solid_wall,
         pairs,
         detail: format!(
-            "liquid {liquid_points} points {:.2} us/point (prepare {:.0} %, rule {:.0} %, tractions {:.0} %, face gaps {:.0} %); solid {solid_points} points {:.2} us/point (wetting reaction {:.0} %)",
+            "liquid {liquid_points} points {:.2} us/point (prepare {:.0} %, rule and tractions {:.0} %, nodal forces {:.0} %, face gaps {:.0} %); solid {solid_points} points {:.2} us/point (wetting reaction {:.0} %)",
             liquid_wall / liquid_points as f64 * 1e6,
             pct(0),
             pct(1),

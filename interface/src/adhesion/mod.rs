@@ -37,7 +37,7 @@ pub use plate::{
     plate_gap_stiffness_truncated, plate_normal_traction, plate_normal_traction_truncated, plate_stress_zz, plate_stress_zz_truncated,
     work_of_adhesion, work_of_adhesion_truncated,
 };
-pub use prepared::{PreparedPartner, TARGET_MAX_DEPTH, TARGET_TOLERANCE};
+pub use prepared::{PreparedPartner, TargetLoads, TARGET_MAX_DEPTH, TARGET_TOLERANCE};
 pub use sphere::{sphere_stress, sphere_stress_as_printed, sphere_stress_truncated, SphereStress};
 pub use surface::{stresses, stresses_with, tractions, tractions_with, ClosestPoint, Options, Partner, PartnerMesh, Search, Target};
 pub use wetting::{WettingReaction, WettingSwitch};

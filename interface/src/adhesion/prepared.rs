@@ -59,23 +59,84 @@ pub enum PreparedPartner {
     },
 }
 
-/// Tolerance of the target-side refinement: each piece's integral of the
-/// indicator pressure is converged to this fraction of the law's largest
-/// attraction times the piece's area (see [`PreparedPartner::target_quadrature`]).
+/// Tolerance of the target-side refinement: each piece's integral of its
+/// indicator (the traction's energy density against a meshed partner, the
+/// plate law's pressure against a rigid one) is converged to this fraction
+/// of the law's largest attraction times the piece's area (see
+/// [`PreparedPartner::target_loads`]). At 3e-3 the default spreading run's
+/// largest imbalance rose from 5.0e-3 to 6.9e-3 and the cost stayed the
+/// same: it is the children every tested piece keeps that cost.
 pub const TARGET_TOLERANCE: f64 = 1e-3;
 
 /// Most halvings of a target fan triangle's sides (at most 4^2 = 16 pieces
-/// each). Deeper cuts bought nothing on the default spreading run: at 5 fs
-/// over its first 200 steps the action-reaction imbalance had median
-/// 2.27e-4 (90th percentile 4.7e-4) at depth 2 against 2.41e-4 (7.3e-4) at
-/// 3, the contact radius moved by 4e-5, and an exchange cost 0.69 times
-/// as much; at depth 1 the median rose to 3.2e-3. (Earlier, at 5 against
-/// 3: 2.970e-3 against 2.976e-3 over 2 ps for 2.25 times the cost.) Over
-/// longer runs the imbalance comes in bursts that neither depth nor
-/// [`TARGET_TOLERANCE`] alone removes (the indicator misjudges the contact's
-/// faces; README *Action and reaction*), and 4 halvings move the contact
-/// radius by 1.5e-3 over 8 ps.
+/// each). On the default spreading run (20 ps, every step recorded; README
+/// *Action and reaction*) the action-reaction imbalance |F_L + F_S| / Σ|t| da
+/// had median 9.2e-4, 90th percentile 2.4e-3 and largest 5.0e-3 at depth 2;
+/// 2.4e-4, 9.5e-4 and 5.0e-3 at depth 3 for 1.6 times the wall time; at
+/// depth 1 (every tested fan triangle kept as its 4 children, untested) the
+/// median rose to 6.3e-3 with 77 of 282 steps above 1e-2.
 pub const TARGET_MAX_DEPTH: u32 = 2;
+
+/// The tractions of a partner on a target surface and the rule they are
+/// integrated with ([`PreparedPartner::target_loads`]).
+#[derive(Clone, Debug, Default)]
+pub struct TargetLoads {
+    /// The target-side rule.
+    pub rule: SurfaceQuadrature,
+    /// Its points on the target surface.
+    pub points: Vec<Target>,
+    /// The traction at each point, Pa.
+    pub tractions: Vec<Vec3>,
+}
+
+impl TargetLoads {
+    /// The force Σ t da, N.
+    pub fn force(&self) -> Vec3 {
+        self.tractions.iter().zip(&self.points).map(|(t, q)| t * q.da).sum()
+    }
+
+    /// Σ |t| da, N: the scale the balance of two sides' forces is judged against.
+    pub fn force_abs_n(&self) -> f64 {
+        self.tractions.iter().zip(&self.points).map(|(t, q)| t.norm() * q.da).sum()
+    }
+}
+
+/// The refinement of the target-side rules.
+fn target_refinement(law: &LjParams) -> Refinement {
+    Refinement {
+        tolerance: TARGET_TOLERANCE,
+        scale: max_attractive_traction(law),
+        max_depth: TARGET_MAX_DEPTH,
+    }
+}
+
+/// The target rule against a meshed partner and the energy density at its
+/// points (see [`PreparedPartner::target_loads`]).
+fn mesh_target_rule<F: FaceNodes + Sync>(mesh: &PartnerMesh, x: &[Vec3], faces: &[F]) -> (SurfaceQuadrature, Vec<f64>) {
+    let law = mesh.law();
+    let tail = TAIL_GAP_A0 * equilibrium_gap_truncated(law);
+    let density_near = |c: Vec3, r: f64| {
+        let u = mesh.energy_density_near(c, r)?;
+        // The gap is 1-Lipschitz: no point of the face is nearer than this
+        // (with no answer, the centre is beyond the cutoff only if no
+        // partner face's bounding sphere reaches it).
+        let nearest = match mesh.gap(c) {
+            Some((g, _)) => g - r,
+            None if !mesh.reaches(c, 0.0) => law.cutoff_m - r,
+            None => f64::NEG_INFINITY,
+        };
+        Some((u, if nearest > tail { 0 } else { TARGET_MAX_DEPTH }))
+    };
+    SurfaceQuadrature::refined_with_values(x, faces, density_near, &target_refinement(law))
+}
+
+/// Faces of the target whose every point lies farther than this many
+/// equilibrium gaps (0.49 nm for water on copper) from a meshed partner keep
+/// the plain rule, untested: the traction there is the smooth tail of the
+/// law, below a sixth of its largest attraction. On the default spreading
+/// run that saves a tenth of the wall time and moves the median and largest
+/// imbalance by 4e-6 and 2e-5.
+const TAIL_GAP_A0: f64 = 2.5;
 
 impl PreparedPartner {
     /// Prepares `partner` for the law `law` (validated).
@@ -112,32 +173,67 @@ impl PreparedPartner {
     }
 
     /// How a target surface (node positions `x`, m, and its faces) is to be
-    /// integrated against this partner. Both bodies integrate the partner's
-    /// traction over their own faces, and the sum of the two forces is zero
-    /// only as far as both double integrals are exact over the same two
-    /// surfaces. So the target faces are taken as the same flat fan
-    /// triangles the partner's faces are integrated over, and each triangle
-    /// is cut ([`SurfaceQuadrature::refined`]) where the gap changes across
-    /// it (at the contact line it goes from 0.2 to 1 nm within one 0.8 nm
-    /// face, and a fixed rule there misses much of the force): until the
-    /// rule's integral of an indicator, the truncated plate law's normal
-    /// pressure |p_c(g)| at each point's gap g to this partner, is converged
-    /// to [`TARGET_TOLERANCE`] times the largest attraction per unit area
-    /// (gaps below half the equilibrium gap count as half of it). Faces that
-    /// cannot reach the partner get no points (their traction is zero).
+    /// integrated against this partner: the rule of [`Self::target_loads`].
     pub fn target_quadrature<F: FaceNodes + Sync>(&self, x: &[Vec3], faces: &[F]) -> SurfaceQuadrature {
+        match self {
+            PreparedPartner::Mesh(mesh) => mesh_target_rule(mesh, x, faces).0,
+            _ => self.rigid_target_rule(x, faces),
+        }
+    }
+
+    /// The partner's tractions on a target surface (node positions `x`, m,
+    /// and its faces) and the rule they are integrated with. Both bodies
+    /// integrate the partner's traction over their own faces, and the sum
+    /// of the two forces is zero only as far as both double integrals are
+    /// exact over the same two surfaces. So the target faces are taken as
+    /// the same flat fan triangles the partner's faces are integrated over,
+    /// and each triangle is cut where the traction changes across it (at
+    /// the contact line the gap goes from 0.2 to 1 nm within one 0.8 nm
+    /// face, and a fixed rule there misses much of the force). Faces that
+    /// cannot reach the partner get no points (their traction is zero).
+    ///
+    /// * A meshed partner: the rule is refined
+    ///   ([`SurfaceQuadrature::refined_with_values`]) for the energy density
+    ///   u itself, to [`TARGET_TOLERANCE`] times the largest attraction per
+    ///   unit area, and the values the refinement computed are the
+    ///   tractions -u n: nothing is evaluated twice. A cheaper indicator
+    ///   misjudges the contact: inside it the gap sits at the law's zero,
+    ///   where the plate law at the gap is about zero across a face while pm
+    ///   differences in the gap change the traction by 8.5e19 Pa/m, and on
+    ///   the contact line, where the traction changes sign, a piece's 3
+    ///   points can agree with its children's 12 by chance (README *Action
+    ///   and reaction*).
+    /// * A rigid body: the rule is refined for the truncated plate law's
+    ///   normal pressure |p_c(g)| at each point's gap g (gaps below half the
+    ///   equilibrium gap count as half of it), and the closed-form tractions
+    ///   are evaluated at its points. The rigid side's force is the reaction
+    ///   of these same tractions, so action equals reaction whatever the rule.
+    pub fn target_loads<F: FaceNodes + Sync>(&self, x: &[Vec3], faces: &[F]) -> Result<TargetLoads, AdhesionError> {
+        match self {
+            PreparedPartner::Mesh(mesh) => {
+                let (rule, u) = mesh_target_rule(mesh, x, faces);
+                let points = rule.points(x, faces);
+                let tractions = points.iter().zip(&u).map(|(q, u)| q.n * -u).collect();
+                Ok(TargetLoads { rule, points, tractions })
+            }
+            _ => {
+                let rule = self.rigid_target_rule(x, faces);
+                let points = rule.points(x, faces);
+                let tractions = self.tractions(&points)?;
+                Ok(TargetLoads { rule, points, tractions })
+            }
+        }
+    }
+
+    /// The target rule against a rigid body (see [`Self::target_loads`]).
+    fn rigid_target_rule<F: FaceNodes + Sync>(&self, x: &[Vec3], faces: &[F]) -> SurfaceQuadrature {
         let law = *self.law();
         let floor = 0.5 * equilibrium_gap_truncated(&law);
         let indicator = |p: Vec3| match self.gap(p) {
             Some((g, _)) if g < law.cutoff_m => plate_normal_traction_truncated(&law, g.max(floor)).abs(),
             _ => 0.0,
         };
-        let refinement = Refinement {
-            tolerance: TARGET_TOLERANCE,
-            scale: max_attractive_traction(&law),
-            max_depth: TARGET_MAX_DEPTH,
-        };
-        SurfaceQuadrature::refined(x, faces, |c, r| self.reaches(c, r), indicator, &refinement)
+        SurfaceQuadrature::refined(x, faces, |c, r| self.reaches(c, r), indicator, &target_refinement(&law))
     }
 
     /// Whether any point within `radius` of `centre` (m) may be within the

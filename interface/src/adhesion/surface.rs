@@ -500,53 +500,69 @@ impl PartnerMesh {
 
     /// [`Self::energy_density`] at each target's point, J/m^3, in target
     /// order, bitwise the same numbers. Consecutive targets (a face's
-    /// quadrature points lie together) share one neighbour search: a chunk of
-    /// them looks up the faces that can reach the ball holding it once, and
-    /// each target then keeps those within its own cutoff, in the same
-    /// ascending order. Chunks run in parallel and are gathered in order.
+    /// quadrature points lie together) share one neighbour search
+    /// ([`Self::energy_density_near`] of the ball holding a chunk of them).
+    /// Chunks run in parallel and are gathered in order.
     pub fn energy_densities(&self, targets: &[Target]) -> Vec<f64> {
         /// Targets per shared search: a piece's points and its neighbours'.
         const CHUNK: usize = 24;
-        let scale = self.law.traction_scale();
         targets
             .par_chunks(CHUNK)
             .flat_map_iter(|chunk| {
-                let xr: Vec<Vec3> = chunk.iter().map(|t| t.x * self.inv_sigma).collect();
-                let centre = xr.iter().sum::<Vec3>() / xr.len() as f64;
-                let radius = xr.iter().map(|x| (x - centre).norm()).fold(0.0, f64::max);
-                let mut near = Vec::new();
-                let mut shared = Vec::new();
-                let shared_ok = centre.iter().all(|v| v.is_finite()) && radius.is_finite();
-                if shared_ok {
-                    // Margin (units of sigma) so round-off cannot drop a face a target keeps.
-                    let reach = self.rc + radius + 1e-9;
-                    match &self.grid {
-                        Some(grid) => grid.candidates(centre, reach + self.max_radius, &mut shared),
-                        None => shared.extend(0..self.faces.len() as u32),
-                    }
-                    shared.retain(|&i| {
-                        let f = &self.faces[i as usize];
-                        let r = reach + f.radius;
-                        (centre - f.centre).norm_squared() < r * r
-                    });
+                let centre = chunk.iter().map(|t| t.x).sum::<Vec3>() / chunk.len() as f64;
+                let radius = chunk.iter().map(|t| (t.x - centre).norm()).fold(0.0, f64::max);
+                match self.energy_density_near(centre, radius) {
+                    Some(u) => chunk.iter().map(|t| u(t.x)).collect::<Vec<_>>(),
+                    // Out of every face's reach: the per-point zero, bit for bit.
+                    None => chunk.iter().map(|t| self.energy_density(t.x)).collect(),
                 }
-                xr.into_iter()
-                    .map(|x| {
-                        if shared_ok {
-                            near.clear();
-                            near.extend(shared.iter().copied().filter(|&i| {
-                                let f = &self.faces[i as usize];
-                                let r = self.rc + f.radius;
-                                (x - f.centre).norm_squared() < r * r
-                            }));
-                        } else {
-                            self.near_faces(x, &mut near);
-                        }
-                        -self.trace_reduced(x, &near) * scale
-                    })
-                    .collect::<Vec<_>>()
             })
             .collect()
+    }
+
+    /// [`Self::energy_density`] for points within `radius` of `centre` (m),
+    /// bitwise the same numbers, with one neighbour search for all of them:
+    /// the faces that can reach the ball are looked up once, and each point
+    /// then keeps those within its own cutoff, in the same ascending order.
+    /// `None` when no face can reach the ball (the density is zero on it).
+    pub fn energy_density_near(&self, centre: Vec3, radius: f64) -> Option<impl Fn(Vec3) -> f64 + '_> {
+        let (c, r) = (centre * self.inv_sigma, radius * self.inv_sigma);
+        let shared = (c.iter().all(|v| v.is_finite()) && r.is_finite()).then(|| {
+            // Margin (units of sigma) so round-off cannot drop a face a point keeps.
+            let reach = self.rc + r + 1e-9;
+            let mut shared = Vec::new();
+            match &self.grid {
+                Some(grid) => grid.candidates(c, reach + self.max_radius, &mut shared),
+                None => shared.extend(0..self.faces.len() as u32),
+            }
+            shared.retain(|&i| {
+                let f = &self.faces[i as usize];
+                let rf = reach + f.radius;
+                (c - f.centre).norm_squared() < rf * rf
+            });
+            shared
+        });
+        if shared.as_ref().is_some_and(Vec::is_empty) {
+            return None;
+        }
+        let scale = self.law.traction_scale();
+        let near = std::cell::RefCell::new(Vec::new());
+        Some(move |x: Vec3| {
+            let xr = x * self.inv_sigma;
+            let mut near = near.borrow_mut();
+            match &shared {
+                Some(shared) => {
+                    near.clear();
+                    near.extend(shared.iter().copied().filter(|&i| {
+                        let f = &self.faces[i as usize];
+                        let r = self.rc + f.radius;
+                        (xr - f.centre).norm_squared() < r * r
+                    }));
+                }
+                None => self.near_faces(xr, &mut near),
+            }
+            -self.trace_reduced(xr, &near) * scale
+        })
     }
 
     /// The adhesive stress tensor (2.15) at a point, Pa.

@@ -40,12 +40,8 @@ pub(crate) struct AdhesionKeys {
     pub beta_liquid_per_m3: f64,
     pub beta_solid_per_m3: f64,
     pub cutoff_m: f64,
-    #[serde(default = "one")]
-    pub coarse_graining_eta: f64,
-}
-
-fn one() -> f64 {
-    1.0
+    #[serde(default)]
+    pub coarse_graining_eta: super::CoarseGraining,
 }
 
 fn yes() -> bool {

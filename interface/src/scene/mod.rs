@@ -138,20 +138,63 @@ impl Serialize for TimeStep {
 
 impl<'de> Deserialize<'de> for TimeStep {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Num(f64),
-            Str(String),
-        }
-        match Raw::deserialize(d)? {
-            Raw::Num(v) => Ok(TimeStep::Fixed(v)),
-            Raw::Str(s) if s == "auto" => Ok(TimeStep::Auto),
-            Raw::Str(s) => Err(serde::de::Error::custom(format!(
-                "expected a number of seconds or \"auto\", found \"{s}\""
-            ))),
-        }
+        Ok(number_or_auto(d, "a number of seconds")?.map_or(TimeStep::Auto, TimeStep::Fixed))
     }
+}
+
+/// A key that takes a number or the string "auto" (`None`); anything else
+/// is an error that says so (`number` names what the number is).
+fn number_or_auto<'de, D: serde::Deserializer<'de>>(d: D, number: &str) -> Result<Option<f64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Raw {
+        Num(f64),
+        Str(String),
+    }
+    match Raw::deserialize(d)? {
+        Raw::Num(v) => Ok(Some(v)),
+        Raw::Str(s) if s == "auto" => Ok(None),
+        Raw::Str(s) => Err(serde::de::Error::custom(format!("expected {number} or \"auto\", found \"{s}\""))),
+    }
+}
+
+/// `adhesion.coarse_graining_eta`: a length factor eta >= 1, or "auto",
+/// which takes it from the liquid's mesh ([`auto_coarse_graining_eta`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CoarseGraining {
+    /// From the liquid's surface face size.
+    Auto,
+    /// This eta.
+    Eta(f64),
+}
+
+impl Default for CoarseGraining {
+    fn default() -> Self {
+        CoarseGraining::Eta(1.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for CoarseGraining {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(number_or_auto(d, "a length factor")?.map_or(CoarseGraining::Auto, CoarseGraining::Eta))
+    }
+}
+
+/// Surface face size over the law's equilibrium gap at which the adhesion
+/// is validated: the paper's 5 nm water drop on mesh 1 (600 faces of
+/// sqrt(4 pi R^2 / 600) = 0.7236 nm) against the water-copper gap at its
+/// 1.5 nm cutoff (0.19422 nm), 3.7256, rounded up so that drop itself gets
+/// eta = 1. Every wetting figure of the README was measured at it.
+pub const RESOLVED_FACE_PER_GAP: f64 = 3.726;
+
+/// The coarse-graining factor "auto" gives a liquid of surface face size
+/// `face_m` under a law whose molecular equilibrium gap is `gap_m` (both
+/// m): the eta at which the coarse-grained gap eta a0 is resolved by the
+/// faces as the validated 5 nm drop resolves the molecular one,
+/// eta = (h / a0) / [`RESOLVED_FACE_PER_GAP`], and at least 1. A drop k
+/// times the paper's on the same mesh gets eta = k (1000 for 5 um).
+pub fn auto_coarse_graining_eta(face_m: f64, gap_m: f64) -> f64 {
+    (face_m / gap_m / RESOLVED_FACE_PER_GAP).max(1.0)
 }
 
 /// The `[time]` section.
@@ -620,5 +663,45 @@ end_time_s = 1e-11
         assert_eq!((l.beta_k_per_m3, l.beta_l_per_m3), (3.33e28, 8.47e28));
         assert_eq!((k.beta_k_per_m3, k.beta_l_per_m3), (8.47e28, 3.33e28));
         assert_eq!(l.cutoff_m, 1.5e-9);
+    }
+
+    #[test]
+    fn auto_coarse_graining_resolves_the_gap_as_on_the_5_nm_drop() {
+        use crate::adhesion::equilibrium_gap_truncated;
+        use crate::exchange::Role;
+        let eta_of = |text: &str| -> Result<(f64, f64, f64), SceneError> {
+            let p = parse(text)?;
+            let Bodies::Wetting { adhesion, liquid, .. } = &p.bodies else {
+                panic!()
+            };
+            assert!(adhesion.coarse_graining_auto);
+            let face = liquid.body.surface_face_size_m().unwrap();
+            Ok((
+                adhesion.coarse_graining_eta,
+                face,
+                equilibrium_gap_truncated(&adhesion.law(Role::Liquid)),
+            ))
+        };
+        let auto = spreading().replace("cutoff_m = 1.5e-9", "cutoff_m = 1.5e-9\ncoarse_graining_eta = \"auto\"");
+        // The 5 nm drop itself: its faces of 0.724 nm resolve the molecular law.
+        let (eta, face, gap) = eta_of(&auto).unwrap();
+        assert!((eta - 1.0).abs() < 1e-12 && (face - 7.236e-10).abs() < 1e-13, "{eta} {face}");
+        assert!((face / gap / RESOLVED_FACE_PER_GAP - 1.0).abs() < 2e-4, "{face} {gap}");
+        // A drop 1000 times larger on the same mesh: eta 1000 (to the rounding
+        // of the reference ratio), and the coarse gap sits as far into a face.
+        let large = auto
+            .replace("radius_m = 5.0e-9", "radius_m = 5.0e-6")
+            .replace("center_m = [0.0, 0.0, 5.25e-9]", "center_m = [0.0, 0.0, 5.3e-6]");
+        let (eta, face, gap) = eta_of(&large).unwrap();
+        assert!((eta / 1000.0 - 1.0).abs() < 2e-4, "{eta}");
+        assert!((face / gap - RESOLVED_FACE_PER_GAP).abs() < 1e-9, "{face} {gap}");
+        // A finer mesh takes a smaller eta, never below 1.
+        let (eta2, ..) = eta_of(&large.replace("mesh = \"mesh1\"", "mesh = \"mesh2\"")).unwrap();
+        assert!(eta2 < eta && eta2 > 1.0, "{eta2}");
+        // Anything else is named.
+        let err = parse(&auto.replace("\"auto\"", "\"big\"")).unwrap_err();
+        assert!(err.to_string().contains("a length factor or \"auto\""), "{err}");
+        let err = parse(&auto.replace("coarse_graining_eta = \"auto\"", "coarse_graining_eta = 0.5")).unwrap_err();
+        assert!(err.to_string().contains("adhesion.coarse_graining_eta"), "{err}");
     }
 }

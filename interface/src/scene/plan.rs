@@ -158,6 +158,29 @@ impl LiquidBody {
         }
     }
 
+    /// The typical size of a surface face, m: the square root of the
+    /// nominal surface area over the number of surface faces (the bottom
+    /// face's cells of a film); None for a mesh file.
+    pub fn surface_face_size_m(&self) -> Option<f64> {
+        use std::f64::consts::PI;
+        let cube_sphere = |area: f64, n: usize| (area / (6 * n * n) as f64).sqrt();
+        match self {
+            LiquidBody::Sphere { radius_m, divisions, .. } => Some(cube_sphere(4.0 * PI * radius_m * radius_m, divisions.0)),
+            LiquidBody::Ellipsoid {
+                semi_axes_m: [a, b, c],
+                divisions,
+                ..
+            } => {
+                // Knud Thomsen's approximation of the ellipsoid's area (within 1.1 %).
+                let p = 1.6075;
+                let mean = (((a * b).powf(p) + (a * c).powf(p) + (b * c).powf(p)) / 3.0).powf(1.0 / p);
+                Some(cube_sphere(4.0 * PI * mean, divisions.0))
+            }
+            LiquidBody::Film { size_m, divisions } => Some((size_m[0] / divisions[0] as f64 * size_m[1] / divisions[1] as f64).sqrt()),
+            LiquidBody::File { .. } => None,
+        }
+    }
+
     /// The scene's name of the shape.
     pub fn shape_name(&self) -> &'static str {
         match self {
@@ -267,8 +290,11 @@ pub struct AdhesionPlan {
     pub beta_solid_per_m3: f64,
     /// Cutoff radius at the molecular scale, m.
     pub cutoff_m: f64,
-    /// Coarse-graining parameter eta (1 = molecular scale).
+    /// Coarse-graining parameter eta (1 = molecular scale), resolved:
+    /// the scene's number, or the one "auto" took from the liquid's mesh.
     pub coarse_graining_eta: f64,
+    /// Whether eta came from "auto" (`super::auto_coarse_graining_eta`).
+    pub coarse_graining_auto: bool,
 }
 
 impl AdhesionPlan {
@@ -417,11 +443,12 @@ pub(crate) fn build(raw: SceneFile, origin: &str, base_dir: &Path, source: Strin
                     ),
                 )
             })?;
-            let adhesion = check_adhesion(a)?;
             let cap = raw
                 .capillarity
                 .ok_or_else(|| missing("capillarity", "a liquid needs [capillarity] with gamma_gl_n_per_m"))?;
             let gamma_gl = in_range("capillarity.gamma_gl_n_per_m", cap.gamma_gl_n_per_m, limits::GAMMA_GL, "N/m")?;
+            let liquid = liquid(origin, base_dir, table, gamma_gl)?;
+            let adhesion = check_adhesion(a, &liquid.body)?;
             let wetting = match (cap.target_contact_angle_deg, cap.gamma_w_n_per_m) {
                 (Some(_), Some(_)) => {
                     return Err(not_applicable(
@@ -444,7 +471,7 @@ pub(crate) fn build(raw: SceneFile, origin: &str, base_dir: &Path, source: Strin
                 },
             };
             Bodies::Wetting {
-                liquid: liquid(origin, base_dir, table, gamma_gl)?,
+                liquid,
                 substrate,
                 adhesion,
                 wetting,
@@ -782,20 +809,18 @@ pub fn preset_divisions(p: MeshPreset) -> (usize, usize) {
     preset.divisions()
 }
 
-fn check_adhesion(a: file::AdhesionKeys) -> Result<AdhesionPlan, SceneError> {
+/// Largest coarse-graining factor.
+const MAX_ETA: f64 = 1e4;
+
+fn check_adhesion(a: file::AdhesionKeys, liquid: &LiquidBody) -> Result<AdhesionPlan, SceneError> {
     let sigma_m = in_range("adhesion.sigma_m", a.sigma_m, limits::SIGMA, "m")?;
-    Ok(AdhesionPlan {
+    let mut plan = AdhesionPlan {
         sigma_m,
         epsilon_j: in_range("adhesion.epsilon_j", a.epsilon_j, limits::EPSILON, "J")?,
         beta_liquid_per_m3: in_range("adhesion.beta_liquid_per_m3", a.beta_liquid_per_m3, limits::BETA, "1/m^3")?,
         beta_solid_per_m3: in_range("adhesion.beta_solid_per_m3", a.beta_solid_per_m3, limits::BETA, "1/m^3")?,
-        coarse_graining_eta: check_range(
-            "adhesion.coarse_graining_eta",
-            a.coarse_graining_eta,
-            1.0,
-            1e4,
-            "(1 = no coarse-graining)",
-        )?,
+        coarse_graining_eta: 1.0,
+        coarse_graining_auto: false,
         cutoff_m: check_range(
             "adhesion.cutoff_m",
             a.cutoff_m,
@@ -803,7 +828,32 @@ fn check_adhesion(a: file::AdhesionKeys) -> Result<AdhesionPlan, SceneError> {
             100.0 * sigma_m,
             "m (2 to 100 sigma)",
         )?,
-    })
+    };
+    plan.coarse_graining_eta = match a.coarse_graining_eta {
+        super::CoarseGraining::Eta(eta) => check_range("adhesion.coarse_graining_eta", eta, 1.0, MAX_ETA, "(1 = no coarse-graining)")?,
+        super::CoarseGraining::Auto => {
+            let face = liquid.surface_face_size_m().ok_or_else(|| {
+                not_applicable(
+                    "adhesion.coarse_graining_eta",
+                    "\"auto\" takes eta from a generated liquid mesh (sphere, ellipsoid or film); give a number for a mesh file",
+                )
+            })?;
+            let gap = crate::adhesion::equilibrium_gap_truncated(&plan.law(Role::Liquid));
+            let eta = super::auto_coarse_graining_eta(face, gap);
+            plan.coarse_graining_auto = true;
+            check_range(
+                "adhesion.coarse_graining_eta",
+                eta,
+                1.0,
+                MAX_ETA,
+                &format!(
+                    "(\"auto\": the surface faces of {face:.4e} m over {} times the gap {gap:.4e} m)",
+                    super::RESOLVED_FACE_PER_GAP
+                ),
+            )?
+        }
+    };
+    Ok(plan)
 }
 
 fn check_coupling(c: Coupling) -> Result<Coupling, SceneError> {

@@ -1,0 +1,86 @@
+//! The liquid mesh's quality over a run. The liquid is Lagrangian: its
+//! elements follow the flow, and a drop that spreads far shears the
+//! elements next to its contact line until they tangle. The smallest scaled
+//! Jacobian of any element (`liquid.min_scaled_jacobian`, 1 for a brick
+//! however flat, 0 for a collapsed corner) is watched at every recorded
+//! step; below [`TANGLING_WARNING`] the run warns once, saying what to do,
+//! and `summary.json` reports the smallest value seen and when the warning
+//! started. The step guard still stops a run whose element inverts.
+
+use interface::exchange::Observables;
+use serde::Serialize;
+
+/// Scaled Jacobian below which the liquid mesh is about to tangle. The
+/// freshly built drops start at 0.75 (mesh 1); the default spreading run
+/// ends its 20 ps at 0.36; `equilibrium-50` passes 0.2 at 43 ps and reaches
+/// 0.06 by 50 ps, and the 5 um drop passes it at 0.12 us (on mesh 2 at
+/// 0.06 us), in the elements at the bottom corners of the cube-sphere
+/// (README *The micrometre droplet*).
+pub const TANGLING_WARNING: f64 = 0.2;
+
+/// What `summary.json` reports of the liquid mesh (`liquid_mesh`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct MeshQualitySummary {
+    /// The smallest scaled Jacobian over the recorded steps.
+    pub min_scaled_jacobian: f64,
+    /// When it was reached, s.
+    pub min_at_s: f64,
+    /// The first recorded time it was below [`TANGLING_WARNING`], s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub below_warning_from_s: Option<f64>,
+}
+
+/// Watches `liquid.min_scaled_jacobian` over a run (module docs).
+#[derive(Clone, Debug, Default)]
+pub struct QualityWatch {
+    summary: Option<MeshQualitySummary>,
+}
+
+impl QualityWatch {
+    /// Takes one recorded step's time, s, and the liquid's observables.
+    pub fn observe(&mut self, time_s: f64, liquid: &Observables) {
+        let Some(&q) = liquid.get("min_scaled_jacobian") else {
+            return;
+        };
+        let s = self.summary.get_or_insert(MeshQualitySummary {
+            min_scaled_jacobian: f64::INFINITY,
+            ..Default::default()
+        });
+        if q < s.min_scaled_jacobian {
+            (s.min_scaled_jacobian, s.min_at_s) = (q, time_s);
+        }
+        if q < TANGLING_WARNING && s.below_warning_from_s.is_none() {
+            s.below_warning_from_s = Some(time_s);
+            tracing::warn!(
+                min_scaled_jacobian = q,
+                time_s,
+                "the liquid mesh is shearing towards tangling (scaled Jacobian below {TANGLING_WARNING}); the figures \
+                 from here on are those of distorted elements. A smaller time step does not help, nor does a finer \
+                 mesh of the same kind (the shear is the spreading's own; mesh 2 of the 5 um drop passes it sooner) \
+                 and no remesh is built: read what follows as qualitative, or end the run here (time.end_time_s)"
+            );
+        }
+    }
+
+    /// The summary, if the liquid reported its quality.
+    pub fn finish(self) -> Option<MeshQualitySummary> {
+        self.summary
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_smallest_quality_and_the_first_warning_are_kept() {
+        let mut w = QualityWatch::default();
+        let at = |q: f64| Observables::from([("min_scaled_jacobian".to_string(), q)]);
+        for (t, q) in [(0.0, 0.75), (1.0, 0.3), (2.0, 0.15), (3.0, 0.1), (4.0, 0.18)] {
+            w.observe(t, &at(q));
+        }
+        let s = w.finish().unwrap();
+        assert_eq!((s.min_scaled_jacobian, s.min_at_s, s.below_warning_from_s), (0.1, 3.0, Some(2.0)));
+        assert!(QualityWatch::default().finish().is_none());
+    }
+}
