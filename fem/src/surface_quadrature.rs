@@ -491,31 +491,46 @@ mod tests {
         assert!((nodal.iter().sum::<Vec3>() - Vec3::z() * 0.5).norm() < 1e-15);
     }
 
-    #[test]
-    fn refinement_follows_a_sharp_indicator_and_integrates_it() {
-        let (x, f) = faces();
-        // A narrow ridge along x = 0.3 on the first face.
-        let ridge = |p: Vec3| (-((p.x - 0.3) / 0.02).powi(2)).exp();
-        let r = Refinement {
-            tolerance: 1e-5,
-            scale: 1.0,
-            max_depth: 7,
-        };
-        let rule = SurfaceQuadrature::refined(&x, &f, |_, _| true, ridge, &r);
-        assert_eq!(rule.face_count(), 2);
-        assert_eq!(rule.refined_faces(), 1, "the second face is far from the ridge");
-        let pts = rule.points(&x, &f);
-        let area: f64 = pts.iter().map(|q| q.da).sum();
-        let plain: f64 = SurfaceQuadrature::uniform(2).points(&x, &f).iter().map(|q| q.da).sum();
-        assert!((area / plain - 1.0).abs() < 1e-12, "pieces tile the fans: {area} vs {plain}");
-        // Reference: the ridge on a fine uniform refinement of the first face.
+    /// A narrow ridge along x = 0.3, on the first of [`faces`].
+    fn ridge(p: Vec3) -> f64 {
+        (-((p.x - 0.3) / 0.02).powi(2)).exp()
+    }
+
+    const RIDGE_REFINEMENT: Refinement = Refinement {
+        tolerance: 1e-5,
+        scale: 1.0,
+        max_depth: 7,
+    };
+
+    /// The ridge's integral over the first face on a fine uniform
+    /// refinement, and that rule's point count.
+    fn ridge_reference(x: &[Vec3], f: &[[usize; 4]]) -> (f64, usize) {
         let fine = Refinement {
             tolerance: -1.0,
             scale: 1.0,
             max_depth: 8,
         };
-        let fine_rule = SurfaceQuadrature::refined(&x, &f[..1], |_, _| true, ridge, &fine);
-        let reference: f64 = fine_rule.points(&x, &f[..1]).iter().map(|q| ridge(q.x) * q.da).sum();
+        let rule = SurfaceQuadrature::refined(x, &f[..1], |_, _| true, ridge, &fine);
+        (rule.points(x, &f[..1]).iter().map(|q| ridge(q.x) * q.da).sum(), rule.point_count())
+    }
+
+    /// The area of `pts` against that of the plain fans of `f`.
+    fn assert_tiles(x: &[Vec3], f: &[[usize; 4]], pts: &[SurfacePoint]) {
+        let area: f64 = pts.iter().map(|q| q.da).sum();
+        let plain: f64 = SurfaceQuadrature::uniform(f.len()).points(x, f).iter().map(|q| q.da).sum();
+        assert!((area / plain - 1.0).abs() < 1e-12, "pieces tile the fans: {area} vs {plain}");
+    }
+
+    #[test]
+    fn refinement_follows_a_sharp_indicator_and_integrates_it() {
+        let (x, f) = faces();
+        let r = RIDGE_REFINEMENT;
+        let rule = SurfaceQuadrature::refined(&x, &f, |_, _| true, ridge, &r);
+        assert_eq!(rule.face_count(), 2);
+        assert_eq!(rule.refined_faces(), 1, "the second face is far from the ridge");
+        let pts = rule.points(&x, &f);
+        assert_tiles(&x, &f, &pts);
+        let (reference, fine_points) = ridge_reference(&x, &f);
         // Each piece's error is within tolerance * scale * its area: about
         // 1e-5 in all, 3e-4 of the ridge's integral.
         let adaptive: f64 = pts.iter().map(|q| ridge(q.x) * q.da).sum();
@@ -525,7 +540,7 @@ mod tests {
             ((coarse - reference) / reference).abs() > 0.1,
             "the plain rule misses the ridge: {coarse}"
         );
-        assert!(rule.point_count() < fine_rule.point_count() / 4);
+        assert!(rule.point_count() < fine_points / 4);
         // Faces out of reach get no points.
         let near = SurfaceQuadrature::refined(&x, &f, |c, _| c.x < 1.0, ridge, &r);
         assert_eq!((near.active_faces(), near.face_count()), (1, 2));
@@ -535,12 +550,7 @@ mod tests {
     #[test]
     fn refinement_with_values_keeps_the_values_it_computed() {
         let (x, f) = faces();
-        let ridge = |p: Vec3| (-((p.x - 0.3) / 0.02).powi(2)).exp();
-        let r = Refinement {
-            tolerance: 1e-5,
-            scale: 1.0,
-            max_depth: 7,
-        };
+        let r = RIDGE_REFINEMENT;
         // The first face is refined; the second is declared smooth (depth 0).
         let (rule, values) = SurfaceQuadrature::refined_with_values(&x, &f, |c, _| Some((ridge, if c.x < 1.0 { 7 } else { 0 })), &r);
         let pts = rule.points(&x, &f);
@@ -549,17 +559,8 @@ mod tests {
         let per_face: Vec<usize> = rule.offsets.windows(2).map(|w| (w[1] - w[0]) as usize).collect();
         assert_eq!(per_face[1], 4, "depth 0: the plain fan");
         assert!(per_face[0] > 16, "the ridge's face is cut below its children: {per_face:?}");
-        let area: f64 = pts.iter().map(|q| q.da).sum();
-        let plain: f64 = SurfaceQuadrature::uniform(2).points(&x, &f).iter().map(|q| q.da).sum();
-        assert!((area / plain - 1.0).abs() < 1e-12, "pieces tile the fans: {area} vs {plain}");
-        // Against the ridge on a fine uniform refinement of the first face.
-        let fine = Refinement {
-            tolerance: -1.0,
-            scale: 1.0,
-            max_depth: 8,
-        };
-        let fine_rule = SurfaceQuadrature::refined(&x, &f[..1], |_, _| true, ridge, &fine);
-        let reference: f64 = fine_rule.points(&x, &f[..1]).iter().map(|q| ridge(q.x) * q.da).sum();
+        assert_tiles(&x, &f, &pts);
+        let (reference, _) = ridge_reference(&x, &f);
         let first = 3 * per_face[0];
         let adaptive: f64 = pts[..first].iter().zip(&values).map(|(q, v)| v * q.da).sum();
         assert!(((adaptive - reference) / reference).abs() < 1e-3, "{adaptive} vs {reference}");

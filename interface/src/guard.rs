@@ -93,11 +93,14 @@ impl fmt::Display for Instability {
             write!(f, " at node {n}")?;
         }
         let p = self.position_m;
-        write!(
-            f,
-            " at ({:.4e}, {:.4e}, {:.4e}) m; stable dt {:.3e} s, dt in use {:.3e} s",
-            p[0], p[1], p[2], self.stable_dt_s, self.dt_s
-        )?;
+        write!(f, " at ({:.4e}, {:.4e}, {:.4e}) m; ", p[0], p[1], p[2])?;
+        // A state that has already blown up has no estimate: say so, no NaN.
+        if self.stable_dt_s.is_finite() {
+            write!(f, "stable dt {:.3e} s", self.stable_dt_s)?;
+        } else {
+            write!(f, "no stable dt estimate (the state is no longer finite)")?;
+        }
+        write!(f, ", dt in use {:.3e} s", self.dt_s)?;
         if self.dt_s > self.stable_dt_s {
             write!(f, " (above the stable estimate: lower time.dt_s or use \"auto\")")?;
         }
@@ -168,5 +171,12 @@ mod tests {
         ] {
             assert!(m.contains(n), "{m}");
         }
+        // A blown-up state has no estimate: the message says so, no NaN.
+        let blown = Instability {
+            stable_dt_s: f64::NAN,
+            ..i
+        }
+        .to_string();
+        assert!(blown.contains("no stable dt estimate") && !blown.contains("NaN"), "{blown}");
     }
 }
