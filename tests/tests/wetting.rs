@@ -16,7 +16,7 @@ fn column(header: &[String], name: &str) -> usize {
 /// and 6 ps. Bars: 1e-2 at every step and a median of 1.5e-3 for the
 /// adhesion (measured: largest 5.0e-3 at step 137, median 1.0e-3; with
 /// the target-side rule refined for the plate law at the gap instead of
-/// the traction itself, 2.47e-2 at step 123, 14 steps above 1e-2 and
+/// the traction itself, 2.47e-2 at step 123, 27 steps above 1e-2 and
 /// median 2.2e-3); 1e-12 for the wetting forces, which both sides compute
 /// from the same closest points.
 #[test]

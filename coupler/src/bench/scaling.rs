@@ -92,6 +92,20 @@ struct Row {
 }
 
 impl Row {
+    /// A row of a series timed per element-step (no point-face pairs).
+    fn per_element(series: &'static str, size: String, elements: usize, steps: usize, wall_s: f64, detail: String) -> Self {
+        Row {
+            series,
+            size,
+            count: elements,
+            unit: "elements",
+            steps,
+            wall_s,
+            pairs: 0,
+            detail,
+        }
+    }
+
     /// Wall time per unit of `count` per step, µs.
     fn per_unit_us(&self) -> f64 {
         self.wall_s / self.count as f64 * 1e6
@@ -167,21 +181,19 @@ fn liquid(n: usize, m: usize, e: Effort) -> anyhow::Result<Row> {
     let wall = best_per_call(e.reps, steps, || Ok(solver.step()?))?;
     let p = solver.phase_times();
     let total = p.elements_s + p.faces_s + p.gather_s + p.update_s;
-    Ok(Row {
-        series: "liquid",
-        size: format!("n={n} m={m}"),
-        count: elements,
-        unit: "elements",
+    Ok(Row::per_element(
+        "liquid",
+        format!("n={n} m={m}"),
+        elements,
         steps,
-        wall_s: wall,
-        pairs: 0,
-        detail: format!(
+        wall,
+        format!(
             "kernel {:.0} %, faces {:.0} %, gather+update {:.0} %; mesh and solver built in {setup:.2} s",
             100.0 * p.elements_s / total,
             100.0 * p.faces_s / total,
             100.0 * (p.gather_s + p.update_s) / total
         ),
-    })
+    ))
 }
 
 fn copper(mesh: HexMesh, threads: usize) -> anyhow::Result<ElasticSubstrate> {
@@ -209,19 +221,17 @@ fn solid(d: [usize; 3], e: Effort, threads: usize) -> anyhow::Result<Row> {
     let elements = s.mesh().n_elements();
     let steps = e.steps(elements);
     let wall = best_per_call(e.reps, steps, || Ok(s.step(dt).map(|_| ())?))?;
-    Ok(Row {
-        series: "solid",
-        size: format!("n={n} r={r} l={l}"),
-        count: elements,
-        unit: "elements",
+    Ok(Row::per_element(
+        "solid",
+        format!("n={n} r={r} l={l}"),
+        elements,
         steps,
-        wall_s: wall,
-        pairs: 0,
-        detail: format!(
+        wall,
+        format!(
             "{} membrane quads; mesh and substrate built in {setup:.2} s",
             s.interface().quads.len()
         ),
-    })
+    ))
 }
 
 /// The drop of radius `radius` at (n, m) with the cap below z = -R/2 pressed
@@ -418,22 +428,20 @@ fn coupled((n, m): (usize, usize), d: [usize; 3], e: Effort, threads: usize) -> 
     })?;
     let [t_liquid, t_solid] = times;
     let share = 100.0 * t_liquid / (t_liquid + t_solid);
-    Ok(Row {
-        series: "coupled",
-        size: format!("n={n} m={m}, substrate n={ns} r={rs} l={ls}"),
-        count: elements,
-        unit: "elements",
-        steps: 1,
-        wall_s: wall,
-        pairs: 0,
-        detail: format!(
+    Ok(Row::per_element(
+        "coupled",
+        format!("n={n} m={m}, substrate n={ns} r={rs} l={ls}"),
+        elements,
+        1,
+        wall,
+        format!(
             "dt {:.1} fs; liquid advance {share:.0} % ({} substeps), solid {:.0} % ({} substeps)",
             dt * 1e15,
             substeps[0],
             100.0 - share,
             substeps[1]
         ),
-    })
+    ))
 }
 
 /// One serial-explicit step; adds each side's wall time to `times` and

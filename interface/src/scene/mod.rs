@@ -161,7 +161,7 @@ fn number_or_auto<'de, D: serde::Deserializer<'de>>(d: D, number: &str) -> Resul
 /// `adhesion.coarse_graining_eta`: a length factor eta >= 1, or "auto",
 /// which takes it from the liquid's mesh ([`auto_coarse_graining_eta`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum CoarseGraining {
+pub(crate) enum CoarseGraining {
     /// From the liquid's surface face size.
     Auto,
     /// This eta.
