@@ -5,7 +5,10 @@
 //! however flat, 0 for a collapsed corner) is watched at every recorded
 //! step; below [`TANGLING_WARNING`] the run warns once, saying what to do,
 //! and `summary.json` reports the smallest value seen and when the warning
-//! started. The step guard still stops a run whose element inverts.
+//! started. The step guard still stops a run whose element inverts. A
+//! scene with `liquid.rezone_below_quality` rezones the mesh
+//! (`liquid_solver::rezone`); the summary then counts the rezones and the
+//! energy they moved.
 
 use interface::exchange::Observables;
 use serde::Serialize;
@@ -29,6 +32,12 @@ pub struct MeshQualitySummary {
     /// The first recorded time it was below [`TANGLING_WARNING`], s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub below_warning_from_s: Option<f64>,
+    /// Rezones taken (`liquid.rezones`; absent without rezoning).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rezones: Option<u32>,
+    /// The kinetic and stored energy the rezones added, J (negative: removed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rezone_energy_change_j: Option<f64>,
 }
 
 /// Watches `liquid.min_scaled_jacobian` over a run (module docs).
@@ -50,6 +59,10 @@ impl QualityWatch {
         if q < s.min_scaled_jacobian {
             (s.min_scaled_jacobian, s.min_at_s) = (q, time_s);
         }
+        if let Some(&n) = liquid.get("rezones") {
+            s.rezones = Some(n as u32);
+            s.rezone_energy_change_j = liquid.get("rezone_energy_change_j").copied();
+        }
         if q < TANGLING_WARNING && s.below_warning_from_s.is_none() {
             s.below_warning_from_s = Some(time_s);
             tracing::warn!(
@@ -57,8 +70,9 @@ impl QualityWatch {
                 time_s,
                 "the liquid mesh is shearing towards tangling (scaled Jacobian below {TANGLING_WARNING}); the figures \
                  from here on are those of distorted elements. A smaller time step does not help, nor does a finer \
-                 mesh of the same kind (the shear is the spreading's own; mesh 2 of the 5 um drop passes it sooner) \
-                 and no remesh is built: read what follows as qualitative, or end the run here (time.end_time_s)"
+                 mesh of the same kind (the shear is the spreading's own; mesh 2 of the 5 um drop passes it sooner). \
+                 A rezone (liquid.rezone_below_quality, e.g. 0.5) delays it but holds the contact line's nodes, whose \
+                 elements shear on: read what follows as qualitative, or end the run here (time.end_time_s)"
             );
         }
     }
@@ -83,5 +97,21 @@ mod tests {
         let s = w.finish().unwrap();
         assert_eq!((s.min_scaled_jacobian, s.min_at_s, s.below_warning_from_s), (0.1, 3.0, Some(2.0)));
         assert!(QualityWatch::default().finish().is_none());
+        assert_eq!(s.rezones, None);
+    }
+
+    #[test]
+    fn the_rezones_are_counted_from_the_last_step() {
+        let mut w = QualityWatch::default();
+        for (t, n, e) in [(0.0, 0.0, 0.0), (1.0, 1.0, 2e-20), (2.0, 3.0, 5e-20)] {
+            let o = Observables::from([
+                ("min_scaled_jacobian".to_string(), 0.5),
+                ("rezones".to_string(), n),
+                ("rezone_energy_change_j".to_string(), e),
+            ]);
+            w.observe(t, &o);
+        }
+        let s = w.finish().unwrap();
+        assert_eq!((s.rezones, s.rezone_energy_change_j), (Some(3), Some(5e-20)));
     }
 }

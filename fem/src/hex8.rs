@@ -33,6 +33,22 @@ pub const FACES: [[usize; 4]; 6] = [
     [1, 2, 6, 5], // xi = +1
 ];
 
+/// The twelve edges as local node pairs.
+pub const EDGES: [[usize; 2]; 12] = [
+    [0, 1],
+    [1, 2],
+    [2, 3],
+    [3, 0],
+    [4, 5],
+    [5, 6],
+    [6, 7],
+    [7, 4],
+    [0, 4],
+    [1, 5],
+    [2, 6],
+    [3, 7],
+];
+
 /// Reference gradients `dN_a/dxi_j` at the eight points of the 2x2x2 Gauss
 /// rule, `DN_GAUSS[q][j][a]`, in the point order of
 /// [`crate::quadrature::hex_2x2x2`] (xi fastest, then eta, then zeta); the
@@ -110,9 +126,49 @@ pub fn spatial_gradients(x: &[Vec3; 8], xi: [f64; 3]) -> Option<(SMatrix<f64, 3,
     Some((jinv_t * dn, det))
 }
 
+/// The reference point xi whose image in the element with nodes `x` is `p`
+/// (the inverse of the trilinear map), by Newton's method from the centre.
+/// Returns `None` if the Jacobian turns singular or Newton does not reach
+/// `1e-12` of the element's size in 20 iterations. A point outside the
+/// element gives |xi_j| > 1 (the map extended beyond the cube).
+pub fn reference_coords(x: &[Vec3; 8], p: Vec3) -> Option<[f64; 3]> {
+    let size = (x[6] - x[0]).norm().max((x[7] - x[1]).norm());
+    let mut xi = [0.0; 3];
+    for _ in 0..20 {
+        let n = shape(xi);
+        let image: Vec3 = (0..8).map(|a| x[a] * n[a]).sum();
+        let r = p - image;
+        if r.norm() <= 1e-12 * size {
+            return Some(xi);
+        }
+        let d = jacobian(x, &shape_gradients(xi)).try_inverse()? * r;
+        for j in 0..3 {
+            // A step past the cube's double is no use to a point near the
+            // element; the cap keeps Newton from running off.
+            xi[j] = (xi[j] + d[j]).clamp(-3.0, 3.0);
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reference_coords_invert_the_map() {
+        let mut x = unit_cube();
+        x[6] += Vec3::new(0.2, 0.1, 0.3);
+        x[1] += Vec3::new(0.05, -0.1, 0.0);
+        for xi in [[0.3, -0.7, 0.1], [1.0, 1.0, 1.0], [-0.9, 0.2, 0.95], [1.2, 0.0, -0.3]] {
+            let n = shape(xi);
+            let p: Vec3 = (0..8).map(|a| x[a] * n[a]).sum();
+            let back = reference_coords(&x, p).unwrap();
+            for j in 0..3 {
+                assert!((back[j] - xi[j]).abs() < 1e-10, "{back:?} against {xi:?}");
+            }
+        }
+    }
 
     fn unit_cube() -> [Vec3; 8] {
         NODE_XI.map(|r| Vec3::new(0.5 * (r[0] + 1.0), 0.5 * (r[1] + 1.0), 0.5 * (r[2] + 1.0)))

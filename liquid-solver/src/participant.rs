@@ -56,6 +56,7 @@ use crate::build::LiquidBuild;
 use crate::capillarity::FaceWetting;
 use crate::contact::{measure, meniscus, SurfaceEdges, CAP_FIT_HEIGHT_M};
 use crate::error::LiquidError;
+use crate::rezone::RezoneReport;
 use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
@@ -194,7 +195,7 @@ pub struct LiquidParticipant {
     surface: SurfaceMesh,
     faces: Arc<[Face]>,
     state: InterfaceState,
-    checkpoint: Option<(LiquidState, InterfaceState, [f64; 4], Vec3)>,
+    checkpoint: Option<Checkpoint>,
     pool: Option<rayon::ThreadPool>,
     /// Stable coupling step at the current state, s (module docs). A full
     /// element pass, so it is computed once per step (after it) and read
@@ -223,7 +224,74 @@ pub struct LiquidParticipant {
     /// Only surface nodes this far above the solid's plane enter the cap
     /// fit, m ([`CAP_FIT_HEIGHT_M`] times the coarse-graining factor).
     cap_fit_height_m: f64,
+    /// When to rezone the mesh (`liquid.rezone_below_quality`); None: never.
+    rezone: Option<RezonePolicy>,
 }
+
+/// When the liquid rezones its mesh ([`crate::rezone`]) and what the
+/// rezones did so far. Checked after each coupling step: below the
+/// threshold the mesh is rezoned. A rezone that leaves it below (or is
+/// refused) is not tried again until the quality has fallen by another
+/// [`REZONE_RETRY_DROP`], so a mesh that cannot be improved is not rezoned
+/// every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RezonePolicy {
+    /// Rezone when the smallest scaled Jacobian falls below this.
+    pub below_quality: f64,
+    /// Rezone only below this (the threshold, or the last result less
+    /// [`REZONE_RETRY_DROP`]).
+    next_below: f64,
+    /// Rezones taken.
+    pub count: u32,
+    /// The energy the rezones added (kinetic and stored; negative: removed), J.
+    pub energy_change_j: f64,
+    /// The last rezone's report.
+    pub last: Option<RezoneReport>,
+}
+
+/// See [`RezonePolicy`].
+pub const REZONE_RETRY_DROP: f64 = 0.05;
+
+impl RezonePolicy {
+    /// Rezone below `below_quality` (a scaled Jacobian in (0, 1)).
+    pub fn new(below_quality: f64) -> Self {
+        Self {
+            below_quality,
+            next_below: below_quality,
+            count: 0,
+            energy_change_j: 0.0,
+            last: None,
+        }
+    }
+
+    /// Rezones `solver` if its mesh is below the policy's threshold; the
+    /// report of a rezone tried.
+    pub fn apply(&mut self, solver: &mut LiquidSolver) -> Option<RezoneReport> {
+        let q = solver.min_scaled_jacobian();
+        // A NaN quality (a broken state) is not rezoned: the guards report it.
+        if q.is_nan() || q >= self.next_below {
+            return None;
+        }
+        let r = solver.rezone();
+        let reached = if r.accepted { r.quality_after } else { q };
+        self.next_below = if reached >= self.below_quality {
+            self.below_quality
+        } else {
+            reached - REZONE_RETRY_DROP
+        };
+        if r.accepted {
+            self.count += 1;
+            self.energy_change_j += r.kinetic_energy_change_j + r.stored_energy_change_j;
+        }
+        self.last = Some(r);
+        Some(r)
+    }
+}
+
+/// What a checkpoint holds besides the solver: the interface, the step
+/// limits (stable, bulk, substep, approach), the sphere's impulse and the
+/// rezone policy.
+type Checkpoint = (LiquidState, InterfaceState, [f64; 4], Vec3, Option<RezonePolicy>);
 
 pub use interface::guard::APPROACH_GAP_FRACTION;
 
@@ -280,6 +348,11 @@ impl LiquidParticipant {
             p.cap_fit_height_m = CAP_FIT_HEIGHT_M * adhesion.coarse_graining_eta;
         }
         p.deformation_axis = (build.l2_perturbation != 0.0).then_some(build.perturbation_axis);
+        let liquid = match &plan.bodies {
+            Bodies::FreeLiquid { liquid } | Bodies::Wetting { liquid, .. } => Some(liquid),
+            Bodies::LoadedSubstrate { .. } => None,
+        };
+        p.rezone = liquid.and_then(|l| l.rezone_below_quality).map(RezonePolicy::new);
         // A rigid plate (and a sphere with its support plate) is known
         // before the first step: its wetting and energy ledger hold from
         // step 0 on.
@@ -347,9 +420,20 @@ impl LiquidParticipant {
             pool: None,
             deformation_axis: None,
             cap_fit_height_m: CAP_FIT_HEIGHT_M,
+            rezone: None,
         };
         p.gather();
         p
+    }
+
+    /// Sets when the mesh is rezoned (None: never).
+    pub fn set_rezone(&mut self, policy: Option<RezonePolicy>) {
+        self.rezone = policy;
+    }
+
+    /// When the mesh is rezoned, and what the rezones did so far.
+    pub fn rezone(&self) -> Option<&RezonePolicy> {
+        self.rezone.as_ref()
     }
 
     /// The solver.
@@ -698,6 +782,30 @@ impl Participant for LiquidParticipant {
         self.partner_velocities.push(partner.rigid.velocity);
         self.partner_velocities.resize(self.partners.len(), Vec3::zeros());
         let n = r.map_err(participant_error)?;
+        if let Some(r) = self.rezone.as_mut().and_then(|p| p.apply(&mut self.solver)) {
+            let t_ps = self.solver.time_s() * 1e12;
+            if r.accepted {
+                tracing::info!(
+                    t_ps,
+                    quality_before = r.quality_before,
+                    quality_after = r.quality_after,
+                    moved_nodes = r.moved_nodes,
+                    moved_surface_nodes = r.moved_surface_nodes,
+                    largest_shift_m = r.largest_shift_m,
+                    sweeps = r.sweeps,
+                    energy_change_j = r.kinetic_energy_change_j + r.stored_energy_change_j,
+                    "rezoned the liquid mesh"
+                );
+            } else {
+                tracing::info!(
+                    t_ps,
+                    quality_before = r.quality_before,
+                    quality_after = r.quality_after,
+                    moved_surface_nodes = r.moved_surface_nodes,
+                    "a rezone of the liquid mesh would not improve it; kept the mesh"
+                );
+            }
+        }
         // The wetting of the final positions against this step's partners:
         // what the energy of this state and its observables use.
         if let (false, Some(switch)) = (self.partners.is_empty(), &self.switch) {
@@ -715,12 +823,14 @@ impl Participant for LiquidParticipant {
             self.state.clone(),
             [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s],
             self.sphere_impulse,
+            self.rezone,
         ));
     }
 
     fn restore_checkpoint(&mut self) {
-        let (s, i, dt, impulse) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
+        let (s, i, dt, impulse, rezone) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
         self.sphere_impulse = *impulse;
+        self.rezone = *rezone;
         self.solver.restore(s.clone()).expect("checkpoint of this solver");
         self.state.assign(i);
         [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s] = *dt;
@@ -735,6 +845,10 @@ impl Participant for LiquidParticipant {
         o.insert("kinetic_energy_j".into(), self.solver.kinetic_energy_j());
         o.insert("surface_area_m2".into(), fem::surface::total_area(x, faces));
         o.insert("min_scaled_jacobian".into(), self.solver.min_scaled_jacobian());
+        if let Some(p) = &self.rezone {
+            o.insert("rezones".into(), p.count as f64);
+            o.insert("rezone_energy_change_j".into(), p.energy_change_j);
+        }
         // The adhesion at the current positions against the partner of the
         // last step: the configuration a serial solid step evaluates too, so
         // the two sides' forces compare action with reaction.

@@ -29,8 +29,10 @@
 //! for any number of threads. Scalar diagnostics are summed serially.
 //!
 //! ## Model, state, loads and scratch
-//! [`LiquidModel`] is what never changes (mesh, masses, adjacency, material);
-//! [`LiquidState`] is everything a step changes, so a checkpoint is a copy of
+//! [`LiquidModel`] is what never changes (mesh, adjacency, material);
+//! [`LiquidState`] is everything a step or a rezone changes (positions,
+//! velocities, and the [`MassMetric`]: reference element volumes and lumped
+//! masses, which only a rezone, [`crate::rezone`], changes), so a checkpoint is a copy of
 //! it ([`LiquidSolver::checkpoint`], [`LiquidSolver::restore`]); the loads in
 //! force (external nodal forces, face wetting weights) are inputs a coupler
 //! sets before each step through [`LiquidSolver::set_external_forces`] or
@@ -50,6 +52,7 @@ use fem::{HexMesh, Quad, SurfacePoint, SurfaceQuadrature};
 use interface::exchange::LengthMismatch;
 use interface::guard::{Cause, Instability};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Elements per rayon task; small enough to balance two threads on mesh 1.
 const ELEMENT_CHUNK: usize = 64;
@@ -75,6 +78,47 @@ pub struct LiquidState {
     pub external_work_j: f64,
     /// The previous step's dt, s (0 before the first step).
     pub previous_dt_s: f64,
+    /// The mass distribution over the mesh: fixed by the steps, changed by a
+    /// rezone ([`LiquidSolver::rezone`]), so part of a checkpoint (shared,
+    /// a checkpoint copies a pointer).
+    pub metric: Arc<MassMetric>,
+}
+
+/// How the liquid's mass is spread over its mesh: the reference element
+/// volumes and the lumped nodal masses. Built from the mesh's reference
+/// configuration; a rezone remaps it onto the relocated nodes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MassMetric {
+    /// Reference element volumes V_e (where p = 0; J̄_e = v_e / V_e), m³.
+    /// Element `e` holds the mass rho_0 V_e.
+    pub ref_volume: Vec<f64>,
+    /// Each element's row-sum lumped mass at its eight nodes, kg
+    /// (they sum to rho_0 V_e).
+    pub element_mass: Vec<[f64; 8]>,
+    /// Lumped nodal masses `m_a = Σ_e m_{e,a}`, summed in element order, kg.
+    pub mass: Vec<f64>,
+    /// 1 / m_a, 1/kg.
+    pub inv_mass: Vec<f64>,
+}
+
+impl MassMetric {
+    /// Assembles the nodal masses from per-element shares, in element order
+    /// (the sum `fem::mass::lumped_mass` forms, bit for bit).
+    pub fn assemble(elements: &[[usize; 8]], ref_volume: Vec<f64>, element_mass: Vec<[f64; 8]>, n_nodes: usize) -> Self {
+        let mut mass = vec![0.0; n_nodes];
+        for (conn, me) in elements.iter().zip(&element_mass) {
+            for a in 0..8 {
+                mass[conn[a]] += me[a];
+            }
+        }
+        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
+        Self {
+            ref_volume,
+            element_mass,
+            mass,
+            inv_mass,
+        }
+    }
 }
 
 /// Which bound limits the stable time step.
@@ -140,7 +184,7 @@ pub struct StableTimeStep {
 
 /// Node-to-contribution adjacency (compressed rows), ascending in element order.
 #[derive(Clone, Debug, Default)]
-struct Adjacency {
+pub(crate) struct Adjacency {
     offsets: Vec<usize>,
     /// Flat slots `owner * width + local`.
     slots: Vec<u32>,
@@ -165,7 +209,7 @@ impl Adjacency {
     }
 
     #[inline]
-    fn row(&self, n: usize) -> &[u32] {
+    pub(crate) fn row(&self, n: usize) -> &[u32] {
         &self.slots[self.offsets[n]..self.offsets[n + 1]]
     }
 }
@@ -193,26 +237,24 @@ struct FaceResponse {
     force: [Vec3; 4],
 }
 
-/// What never changes during a run: the mesh and everything derived from
-/// its reference configuration.
+/// What never changes during a run: the mesh (connectivity and the
+/// reference configuration a rezone displaces from), its adjacency and the
+/// material.
 #[derive(Clone, Debug)]
 pub struct LiquidModel {
-    config: LiquidConfig,
+    pub(crate) config: LiquidConfig,
     kernel: KernelMaterial,
-    mesh: HexMesh,
-    ref_volume: Vec<f64>,
-    mass: Vec<f64>,
-    inv_mass: Vec<f64>,
-    faces: Vec<Quad>,
-    node_elements: Adjacency,
-    node_faces: Adjacency,
+    pub(crate) mesh: HexMesh,
+    pub(crate) faces: Vec<Quad>,
+    pub(crate) node_elements: Adjacency,
+    pub(crate) node_faces: Adjacency,
 }
 
 /// The loads in force: set before a step, held until changed.
 #[derive(Clone, Debug)]
-struct Loads {
+pub(crate) struct Loads {
     external_force: Vec<Vec3>,
-    wetting: Vec<FaceWetting>,
+    pub(crate) wetting: Vec<FaceWetting>,
 }
 
 /// Buffers of one force evaluation (per element, per face, per node).
@@ -227,9 +269,9 @@ struct Scratch {
 /// The liquid droplet solver. See the module docs.
 #[derive(Clone, Debug)]
 pub struct LiquidSolver {
-    model: LiquidModel,
-    state: LiquidState,
-    loads: Loads,
+    pub(crate) model: LiquidModel,
+    pub(crate) state: LiquidState,
+    pub(crate) loads: Loads,
     scratch: Scratch,
     dt: f64,
     initial_stable: StableTimeStep,
@@ -261,7 +303,7 @@ pub struct Evaluation<'a> {
 
 impl LiquidModel {
     /// Nodal stable time step bounds at positions `x` (see [`StableTimeStep`]).
-    pub fn stable_time_step(&self, x: &[Vec3]) -> StableTimeStep {
+    pub fn stable_time_step(&self, x: &[Vec3], metric: &MassMetric) -> StableTimeStep {
         let m = &self.config.material;
         let rho = m.density_kg_per_m3;
         let c = m.wave_speed_m_per_s();
@@ -291,7 +333,7 @@ impl LiquidModel {
         let mut h_elem = Vec::with_capacity(self.mesh.elements.len());
         for (e, (conn, &inv_h2)) in self.mesh.elements.iter().zip(&inv_h2_elem).enumerate() {
             h_elem.push(1.0 / inv_h2.sqrt());
-            let share = rho * self.ref_volume[e] / 8.0;
+            let share = rho * metric.ref_volume[e] / 8.0;
             for &n in conn {
                 omega2_m[n] += share * (C_WAVE * c).powi(2) * inv_h2;
                 lambda_m[n] += share * C_VISCOUS * nu_l * inv_h2;
@@ -301,8 +343,8 @@ impl LiquidModel {
         let mut wave = f64::INFINITY;
         let mut viscous = f64::INFINITY;
         for n in 0..n_nodes {
-            let omega = (omega2_m[n] / self.mass[n]).sqrt();
-            let lambda = lambda_m[n] / self.mass[n];
+            let omega = (omega2_m[n] / metric.mass[n]).sqrt();
+            let lambda = lambda_m[n] / metric.mass[n];
             let xi = lambda / (2.0 * omega);
             let bulk = (2.0 / omega) * ((1.0 + xi * xi).sqrt() - xi);
             wave = wave.min(2.0 / omega);
@@ -360,7 +402,7 @@ impl LiquidModel {
         let x = &state.positions_m;
         let v = &state.velocities_m_per_s;
         let elements = &self.mesh.elements;
-        let ref_volume = &self.ref_volume;
+        let ref_volume = &state.metric.ref_volume;
         let kernel = self.kernel;
         scratch
             .elem
@@ -443,19 +485,24 @@ impl LiquidSolver {
         let rho = config.material.density_kg_per_m3;
         let n_nodes = mesh.nodes.len();
         // Row-sum lumped mass m_a = rho ∫ N_a dV in the reference configuration.
-        let mass = fem::mass::lumped_mass(&mesh, rho).map_err(|e| LiquidError::Mesh(e.to_string()))?;
         let mut ref_volume = Vec::with_capacity(mesh.elements.len());
+        let mut element_mass = Vec::with_capacity(mesh.elements.len());
         for e in 0..mesh.elements.len() {
-            let vol = element::volume_and_gradient(&mesh.element_coords(e)).0;
+            let xe = mesh.element_coords(e);
+            let vol = element::volume_and_gradient(&xe).0;
             if vol.is_nan() || vol <= 0.0 {
                 return Err(LiquidError::Mesh(format!("element {e} has non-positive volume {vol:e} m^3")));
             }
             ref_volume.push(vol);
+            element_mass.push(
+                fem::mass::element_lumped_mass(&xe, rho)
+                    .map_err(|det| LiquidError::Mesh(format!("element {e} is inverted at a Gauss point (det {det:e})")))?,
+            );
         }
-        if let Some(n) = mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
+        let metric = MassMetric::assemble(&mesh.elements, ref_volume, element_mass, n_nodes);
+        if let Some(n) = metric.mass.iter().position(|&m| m.is_nan() || m <= 0.0) {
             return Err(LiquidError::Mesh(format!("node {n} belongs to no element (zero lumped mass)")));
         }
-        let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
         let faces = mesh.boundary_quads();
         if faces.is_empty() {
             return Err(LiquidError::Mesh("the mesh has no boundary faces".into()));
@@ -473,6 +520,7 @@ impl LiquidSolver {
             velocities_m_per_s: vec![config.initial_velocity_m_per_s; n_nodes],
             external_work_j: 0.0,
             previous_dt_s: 0.0,
+            metric: Arc::new(metric),
         };
         let n_faces = faces.len();
         let n_elements = mesh.elements.len();
@@ -480,14 +528,11 @@ impl LiquidSolver {
             config,
             kernel,
             mesh,
-            ref_volume,
-            mass,
-            inv_mass,
             faces,
             node_elements,
             node_faces,
         };
-        let initial_stable = model.stable_time_step(&state.positions_m);
+        let initial_stable = model.stable_time_step(&state.positions_m, &state.metric);
         let dt = match model.config.time_step {
             TimeStepChoice::Auto { safety_factor } => safety_factor * initial_stable.dt_s,
             TimeStepChoice::Fixed { dt_s } => {
@@ -534,7 +579,7 @@ impl LiquidSolver {
         Ok(solver)
     }
 
-    /// The model: mesh, masses, material; what never changes.
+    /// The model: mesh, adjacency, material; what never changes.
     pub fn model(&self) -> &LiquidModel {
         &self.model
     }
@@ -570,12 +615,12 @@ impl LiquidSolver {
 
     /// Lumped nodal masses, kg.
     pub fn masses(&self) -> &[f64] {
-        &self.model.mass
+        &self.state.metric.mass
     }
 
-    /// Reference element volumes V_e (where p = 0), m³.
+    /// Reference element volumes V_e (where p = 0), m³; a rezone remaps them.
     pub fn reference_volumes(&self) -> &[f64] {
-        &self.model.ref_volume
+        &self.state.metric.ref_volume
     }
 
     /// The time step in use, s.
@@ -602,7 +647,7 @@ impl LiquidSolver {
 
     /// Stable time step estimate at the current positions (see [`StableTimeStep`]).
     pub fn stable_time_step(&self) -> StableTimeStep {
-        self.model.stable_time_step(&self.state.positions_m)
+        self.model.stable_time_step(&self.state.positions_m, &self.state.metric)
     }
 
     /// The current state (read-only).
@@ -822,7 +867,7 @@ impl LiquidSolver {
                     measure: format!(
                         "min det J = {:.3e} m^3, J-bar = {:.4}",
                         r.min_det,
-                        r.volume_m3 / self.model.ref_volume[e]
+                        r.volume_m3 / self.state.metric.ref_volume[e]
                     ),
                 };
                 return Err(self.instability(cause, Some(e), None));
@@ -833,7 +878,7 @@ impl LiquidSolver {
 
     /// Guard: a non-finite total nodal force (internal, capillary or external).
     fn check_forces(&self) -> Result<(), LiquidError> {
-        for n in 0..self.model.mass.len() {
+        for n in 0..self.state.metric.mass.len() {
             let f = self.total_force(n);
             if !f.iter().all(|c| c.is_finite()) {
                 let what = if !self.loads.external_force[n].iter().all(|c| c.is_finite()) {
@@ -890,10 +935,10 @@ impl LiquidSolver {
         let dt = self.dt;
         let kick = 0.5 * (self.state.previous_dt_s + dt);
         let mut ext_work = 0.0;
-        let n_nodes = self.model.mass.len();
+        let n_nodes = self.state.metric.mass.len();
         for n in 0..n_nodes {
             let f = self.total_force(n);
-            let v = self.state.velocities_m_per_s[n] + f * (kick * self.model.inv_mass[n]);
+            let v = self.state.velocities_m_per_s[n] + f * (kick * self.state.metric.inv_mass[n]);
             self.state.velocities_m_per_s[n] = v;
             self.state.positions_m[n] += v * dt;
             ext_work += self.loads.external_force[n].dot(&v) * dt;
@@ -916,7 +961,7 @@ impl LiquidSolver {
         if kinetic > self.model.config.runaway_energy_factor * available.max(floor) {
             // Name the node with the largest kinetic energy.
             let (n, _) = (0..n_nodes)
-                .map(|n| (n, self.model.mass[n] * self.state.velocities_m_per_s[n].norm_squared()))
+                .map(|n| (n, self.state.metric.mass[n] * self.state.velocities_m_per_s[n].norm_squared()))
                 .fold((0, -1.0), |b, c| if c.1 > b.1 { c } else { b });
             let e = self.model.node_elements.row(n).first().map(|&s| s as usize / 8);
             return Err(self.instability(
@@ -945,18 +990,19 @@ impl LiquidSolver {
 
     /// Kinetic energy of the stored velocities `Σ m v^2 / 2`, J.
     pub fn kinetic_energy_j(&self) -> f64 {
-        self.model.kinetic_energy_j(&self.state.velocities_m_per_s)
+        kinetic_energy_j(&self.state.metric.mass, &self.state.velocities_m_per_s)
     }
 
     /// Total mass, kg.
     pub fn total_mass_kg(&self) -> f64 {
-        self.model.mass.iter().sum()
+        self.state.metric.mass.iter().sum()
     }
 
     /// Centre of mass `Σ m x / Σ m`, m.
     pub fn centre_of_mass(&self) -> Vec3 {
         let m: f64 = self.total_mass_kg();
-        self.model
+        self.state
+            .metric
             .mass
             .iter()
             .zip(&self.state.positions_m)
@@ -967,7 +1013,8 @@ impl LiquidSolver {
 
     /// Linear momentum of the stored velocities `Σ m v`, kg m/s.
     pub fn linear_momentum(&self) -> Vec3 {
-        self.model
+        self.state
+            .metric
             .mass
             .iter()
             .zip(&self.state.velocities_m_per_s)
@@ -978,8 +1025,8 @@ impl LiquidSolver {
     /// Angular momentum about the origin `Σ m x^n × v^{n-1/2}`, kg m²/s
     /// (the quantity the leapfrog scheme conserves exactly).
     pub fn angular_momentum(&self) -> Vec3 {
-        (0..self.model.mass.len())
-            .map(|n| self.state.positions_m[n].cross(&self.state.velocities_m_per_s[n]) * self.model.mass[n])
+        (0..self.state.metric.mass.len())
+            .map(|n| self.state.positions_m[n].cross(&self.state.velocities_m_per_s[n]) * self.state.metric.mass[n])
             .sum()
     }
 
@@ -989,10 +1036,9 @@ impl LiquidSolver {
     }
 }
 
-impl LiquidModel {
-    fn kinetic_energy_j(&self, v: &[Vec3]) -> f64 {
-        self.mass.iter().zip(v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum()
-    }
+/// Kinetic energy `Σ m v^2 / 2` of nodal masses `mass` (kg) at velocities `v` (m/s), J.
+fn kinetic_energy_j(mass: &[f64], v: &[Vec3]) -> f64 {
+    mass.iter().zip(v).map(|(m, v)| 0.5 * m * v.norm_squared()).sum()
 }
 
 impl Evaluation<'_> {
@@ -1013,7 +1059,7 @@ impl Evaluation<'_> {
 
     /// Lumped nodal masses, kg.
     pub fn masses(&self) -> &[f64] {
-        &self.model.mass
+        &self.state.metric.mass
     }
 
     /// The boundary faces.
@@ -1023,7 +1069,7 @@ impl Evaluation<'_> {
 
     /// Kinetic energy of the stored velocities, J.
     pub fn kinetic_energy_j(&self) -> f64 {
-        self.model.kinetic_energy_j(&self.state.velocities_m_per_s)
+        kinetic_energy_j(&self.state.metric.mass, &self.state.velocities_m_per_s)
     }
 
     /// Stored volumetric energy `Σ_e V_e W(J̄_e)` (see
@@ -1033,7 +1079,7 @@ impl Evaluation<'_> {
         self.scratch
             .elem
             .iter()
-            .zip(&self.model.ref_volume)
+            .zip(&self.state.metric.ref_volume)
             .map(|(r, v0)| v0 * element::stored_energy_density(kappa, r.volume_m3 / v0))
             .sum()
     }
@@ -1068,7 +1114,7 @@ impl Evaluation<'_> {
         self.scratch
             .elem
             .iter()
-            .zip(&self.model.ref_volume)
+            .zip(&self.state.metric.ref_volume)
             .map(|(r, v0)| r.volume_m3 / v0)
             .collect()
     }
@@ -1079,7 +1125,7 @@ impl Evaluation<'_> {
         self.scratch
             .elem
             .iter()
-            .zip(&self.model.ref_volume)
+            .zip(&self.state.metric.ref_volume)
             .map(|(r, v0)| element::pressure(kappa, r.volume_m3 / v0))
             .collect()
     }
@@ -1099,10 +1145,10 @@ impl Evaluation<'_> {
     pub fn velocities_at_time(&self) -> Vec<Vec3> {
         let h = 0.5 * self.state.previous_dt_s;
         let s = self.scratch;
-        (0..self.model.mass.len())
+        (0..self.state.metric.mass.len())
             .map(|n| {
                 let f = s.internal_force[n] + s.surface_force[n] + self.loads.external_force[n];
-                self.state.velocities_m_per_s[n] + f * (h * self.model.inv_mass[n])
+                self.state.velocities_m_per_s[n] + f * (h * self.state.metric.inv_mass[n])
             })
             .collect()
     }

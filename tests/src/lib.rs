@@ -202,6 +202,26 @@ pub fn read_mcap(path: &Path) -> (Vec<Msg>, bool) {
     (msgs, summary)
 }
 
+/// Asserts that two runs' recordings hold the same interface, rigid-body
+/// and observables messages bit for bit (both with their summary); returns
+/// how many were compared.
+pub fn assert_same_recordings(a: &Path, b: &Path, what: &str) -> usize {
+    let data = |p: &Path| {
+        let (msgs, summary) = read_mcap(p);
+        assert!(summary, "{} has no summary", p.display());
+        msgs.into_iter()
+            .filter(|m| m.topic.ends_with("/interface") || m.topic.ends_with("/rigid") || m.topic.ends_with("/observables"))
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (data(a), data(b));
+    assert_eq!(a.len(), b.len(), "{what}: message counts");
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((&x.topic, x.log_time), (&y.topic, y.log_time));
+        assert!(x.data == y.data, "{what}: {} differs at log time {}", x.topic, x.log_time);
+    }
+    a.len()
+}
+
 /// Message counts per topic.
 pub fn counts(msgs: &[Msg]) -> BTreeMap<String, usize> {
     let mut c = BTreeMap::new();

@@ -32,26 +32,12 @@ fn run(scene: &str, out: &Path, extra: &[&str]) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
-fn data(path: &Path) -> Vec<Msg> {
-    let (msgs, summary) = read_mcap(path);
-    assert!(summary);
-    msgs.into_iter()
-        .filter(|m| m.topic.ends_with("/interface") || m.topic.ends_with("/rigid") || m.topic.ends_with("/observables"))
-        .collect()
-}
-
 fn equivalent(scene: &str, tag: &str) -> std::path::PathBuf {
     let d = scratch(tag);
     run(scene, &d.join("ipc"), &["--run-id", &run_id(tag)]);
     run(scene, &d.join("mem"), &["--in-process"]);
-    let a = data(&d.join("ipc/recording.mcap"));
-    let b = data(&d.join("mem/recording.mcap"));
-    assert!(a.len() > 400, "{} messages", a.len());
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
-        assert_eq!((&x.topic, x.log_time), (&y.topic, y.log_time));
-        assert!(x.data == y.data, "{scene}: {} differs at log time {}", x.topic, x.log_time);
-    }
+    let n = assert_same_recordings(&d.join("ipc/recording.mcap"), &d.join("mem/recording.mcap"), scene);
+    assert!(n > 400, "{n} messages");
     d
 }
 

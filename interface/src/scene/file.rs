@@ -105,6 +105,7 @@ pub(crate) struct LiquidKeys {
     pub bulk_modulus_pa: f64,
     #[serde(default)]
     pub initial_velocity_m_per_s: [f64; 3],
+    pub rezone_below_quality: Option<f64>,
 }
 
 /// `liquid.shape = "sphere"`.

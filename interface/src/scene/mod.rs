@@ -497,6 +497,22 @@ end_time_s = 1e-10
     }
 
     #[test]
+    fn rezone_threshold_is_a_scaled_jacobian_in_range() {
+        let with = |q: &str| {
+            spreading().replace(
+                "bulk_modulus_pa = 2.2e9",
+                &format!("bulk_modulus_pa = 2.2e9\nrezone_below_quality = {q}"),
+            )
+        };
+        assert_eq!(parse(&spreading()).unwrap().liquid().unwrap().rezone_below_quality, None);
+        assert_eq!(parse(&with("0.4")).unwrap().liquid().unwrap().rezone_below_quality, Some(0.4));
+        for bad in ["0.9", "0.0", "-0.2"] {
+            let msg = parse(&with(bad)).unwrap_err().to_string();
+            assert!(msg.contains("liquid.rezone_below_quality") && msg.contains("0.7"), "{bad}: {msg}");
+        }
+    }
+
+    #[test]
     fn negative_viscosity_is_rejected() {
         let err = parse(&FREE.replace("viscosity_pa_s = 0.6e-3", "viscosity_pa_s = -1.0")).unwrap_err();
         assert!(err.to_string().contains("liquid.viscosity_pa_s"), "{err}");

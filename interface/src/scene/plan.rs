@@ -79,7 +79,15 @@ pub struct LiquidPlan {
     pub initial_velocity_m_per_s: [f64; 3],
     /// Liquid–gas surface tension gamma_GL, N/m.
     pub gamma_gl_n_per_m: f64,
+    /// Rezone the mesh when its smallest scaled Jacobian falls below this
+    /// (`liquid.rezone_below_quality`, in [`REZONE_QUALITY`]); None: never.
+    pub rezone_below_quality: Option<f64>,
 }
+
+/// The range of `liquid.rezone_below_quality`: a fresh cube-sphere drop
+/// starts at 0.75 (mesh 1), so a threshold above 0.7 would rezone a mesh
+/// the flow has not yet sheared.
+pub const REZONE_QUALITY: (f64, f64) = (0.05, 0.7);
 
 /// Material of the compressible Newtonian liquid, eq. (2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -755,6 +763,18 @@ fn liquid(origin: &str, base_dir: &Path, mut table: toml::Table, gamma_gl: f64) 
         },
         initial_velocity_m_per_s: magnitudes("liquid.initial_velocity_m_per_s", common.initial_velocity_m_per_s, 1e3, "m/s")?,
         gamma_gl_n_per_m,
+        rezone_below_quality: common
+            .rezone_below_quality
+            .map(|q| {
+                check_range(
+                    "liquid.rezone_below_quality",
+                    q,
+                    REZONE_QUALITY.0,
+                    REZONE_QUALITY.1,
+                    "(scaled Jacobian)",
+                )
+            })
+            .transpose()?,
     })
 }
 

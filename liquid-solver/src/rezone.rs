@@ -1,0 +1,471 @@
+//! Rezoning: moving the liquid's nodes back onto a smooth mesh and remapping
+//! the state onto them, for a Lagrangian mesh that the flow has sheared.
+//!
+//! A spreading drop lays its free surface down onto the solid: the elements
+//! of the wetted base, where the cube-sphere's block corners meet it, shear
+//! until they tangle (`coupler::mesh_quality`). A rezone keeps the body's
+//! surface as it is and moves the nodes inside it.
+//!
+//! ## Where the nodes go
+//! The new positions are the reference mesh `X` displaced by the discrete
+//! harmonic extension of the current displacement `u = x - X` of the nodes
+//! that are held: `Σ_b (u_b - u_a) = 0` at every node that may move, `b`
+//! over the nodes sharing an element edge with `a`. Gauss–Seidel sweeps in
+//! node order solve it, from the current positions, until no node moves by
+//! more than [`SWEEP_TOLERANCE`] of the shortest reference edge.
+//! * Interior nodes move freely.
+//! * A surface node whose faces are all wetted ([`SLIDING_WETTED_FRACTION`])
+//!   and flat ([`SLIDING_FLATNESS_COS`]), the wetted base on a plate or on
+//!   the copper, slides in its tangent plane: its normal coordinate is held,
+//!   so the base stays where it is and its area does not change.
+//! * Every other surface node is held: the free surface, the contact line
+//!   and their wetting stay exactly as they were.
+//!
+//! An undeformed mesh is its own harmonic extension (`u = 0`), so a rezone
+//! moves what the flow has sheared and leaves the rest. A rezone that would
+//! not raise the smallest scaled Jacobian, or that would invert an element,
+//! is refused and changes nothing.
+//!
+//! ## What is remapped (first order in the node shift)
+//! * The velocity of a moved node: the old trilinear field at its new
+//!   position (the old element containing it, found among the elements
+//!   around the node).
+//! * The density of a moved element: `J̄ = v / V` of the old element
+//!   containing its new centre, so its new reference volume is
+//!   `V' = v' / J̄`. The moved elements' `V'` are scaled together to hold
+//!   their mass, so the total mass is unchanged to rounding.
+//! * The lumped masses: moved elements' shares from their new shape and
+//!   density (`fem::mass::element_lumped_mass`); the others keep theirs bit
+//!   for bit, so do nodes that touch no moved element.
+//! * Linear momentum: restored exactly by one velocity shift over the nodes
+//!   whose mass changed.
+//!
+//! Angular momentum and energy are not held exactly: [`RezoneReport`] says
+//! by how much they moved.
+
+use crate::element;
+use crate::solver::{LiquidSolver, MassMetric};
+use crate::Vec3;
+use fem::hex8;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// A surface node slides on the base only if each of its faces is at least
+/// this wetted (1 - w is the share of the face's area that is free).
+pub const SLIDING_WETTED_FRACTION: f64 = 0.99;
+
+/// ... and only if its faces' unit normals lie within this cosine of their
+/// mean (about 2.6 degrees): flat to where the shift along the face leaves the
+/// surface by less than a thousandth of the shift times its faces' tilt.
+pub const SLIDING_FLATNESS_COS: f64 = 0.999;
+
+/// A surface node with a face at least this wetted that does not slide on
+/// the base is on the contact line, and held there; the others move along
+/// the free surface.
+pub const CONTACT_WETTED_FRACTION: f64 = 0.5;
+
+/// The sweeps stop when no node moves by more than this fraction of the
+/// shortest edge of the reference mesh.
+pub const SWEEP_TOLERANCE: f64 = 1e-6;
+
+/// The sweeps stop here whatever the change (a mesh of 10^5 nodes needs a
+/// few thousand).
+pub const MAX_SWEEPS: usize = 20_000;
+
+/// What a rezone did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct RezoneReport {
+    /// Whether the new mesh was taken (it must raise the smallest scaled
+    /// Jacobian and invert nothing).
+    pub accepted: bool,
+    /// Smallest scaled Jacobian before.
+    pub quality_before: f64,
+    /// Smallest scaled Jacobian of the new mesh (taken or not).
+    pub quality_after: f64,
+    /// Nodes that moved, of which on the surface (sliding on the base).
+    pub moved_nodes: usize,
+    /// Surface nodes that moved.
+    pub moved_surface_nodes: usize,
+    /// Largest node shift, m.
+    pub largest_shift_m: f64,
+    /// Gauss–Seidel sweeps taken.
+    pub sweeps: usize,
+    /// Change of the kinetic energy, J.
+    pub kinetic_energy_change_j: f64,
+    /// Change of the stored (volumetric) energy, J.
+    pub stored_energy_change_j: f64,
+    /// Change of the angular momentum about the origin, |ΔL|, kg m²/s.
+    pub angular_momentum_change: f64,
+    /// Change of the total mass, kg (rounding).
+    pub mass_change_kg: f64,
+}
+
+/// How a node may move in a rezone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Motion {
+    /// Where it is: the contact line and partly wetted faces.
+    Held,
+    /// Anywhere: an interior node.
+    Free,
+    /// In the plane through its position with this unit normal: the wetted base.
+    Slide(Vec3),
+    /// Along the free surface (its old faces), unit normal at the node: dry.
+    Surface(Vec3),
+}
+
+impl LiquidSolver {
+    /// Rezones the mesh (module docs) and reports what it did. A refused
+    /// rezone leaves the state as it was.
+    pub fn rezone(&mut self) -> RezoneReport {
+        let quality_before = self.min_scaled_jacobian();
+        let motion = self.rezone_motions();
+        if !motion.contains(&Motion::Held) {
+            // Nothing holds the mesh in place (a drop touching nothing):
+            // no rezone is defined.
+            return RezoneReport {
+                quality_before,
+                quality_after: quality_before,
+                ..Default::default()
+            };
+        }
+        let (new_x, sweeps) = self.harmonic_positions(&motion);
+        let old_x = &self.state.positions_m;
+        let elements = &self.model.mesh.elements;
+        let quality_after = elements
+            .iter()
+            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| new_x[n])))
+            .fold(f64::INFINITY, f64::min);
+        let moved: Vec<bool> = new_x.iter().zip(old_x).map(|(a, b)| a != b).collect();
+        let mut report = RezoneReport {
+            quality_before,
+            quality_after,
+            sweeps,
+            moved_nodes: moved.iter().filter(|&&m| m).count(),
+            moved_surface_nodes: (0..moved.len())
+                .filter(|&a| moved[a] && matches!(motion[a], Motion::Slide(_) | Motion::Surface(_)))
+                .count(),
+            largest_shift_m: new_x.iter().zip(old_x).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max),
+            ..Default::default()
+        };
+        if !(quality_after > quality_before && quality_after > 0.0) || report.moved_nodes == 0 {
+            return report;
+        }
+        let Some((metric, velocities)) = self.remap(&new_x, &moved) else {
+            return report;
+        };
+        let before = (
+            self.kinetic_energy_j(),
+            self.stored_energy_now_j(),
+            self.angular_momentum(),
+            self.total_mass_kg(),
+        );
+        self.state.positions_m = new_x;
+        self.state.velocities_m_per_s = velocities;
+        self.state.metric = Arc::new(metric);
+        report.accepted = true;
+        report.kinetic_energy_change_j = self.kinetic_energy_j() - before.0;
+        report.stored_energy_change_j = self.stored_energy_now_j() - before.1;
+        report.angular_momentum_change = (self.angular_momentum() - before.2).norm();
+        report.mass_change_kg = self.total_mass_kg() - before.3;
+        report
+    }
+
+    /// Stored volumetric energy `Σ_e V_e W(v_e / V_e)` at the current positions, J.
+    fn stored_energy_now_j(&self) -> f64 {
+        let x = &self.state.positions_m;
+        let kappa = self.model.config.material.bulk_modulus_pa;
+        self.model
+            .mesh
+            .elements
+            .iter()
+            .zip(&self.state.metric.ref_volume)
+            .map(|(e, &v0)| v0 * element::stored_energy_density(kappa, element::volume_and_gradient(&e.map(|n| x[n])).0 / v0))
+            .sum()
+    }
+
+    /// Which nodes may move, and how (module docs).
+    fn rezone_motions(&self) -> Vec<Motion> {
+        let x = &self.state.positions_m;
+        let faces = &self.model.faces;
+        let wetting = &self.loads.wetting;
+        let mut motion = vec![Motion::Free; x.len()];
+        for f in faces {
+            for &a in &f.nodes {
+                motion[a] = Motion::Held;
+            }
+        }
+        let normal = |f: usize| {
+            let q = faces[f].nodes.map(|n| x[n]);
+            (q[2] - q[0]).cross(&(q[3] - q[1])).normalize()
+        };
+        for (a, m) in motion.iter_mut().enumerate() {
+            if *m == Motion::Free {
+                continue;
+            }
+            let own: Vec<usize> = self.model.node_faces.row(a).iter().map(|&s| s as usize / 4).collect();
+            let normals: Vec<Vec3> = own.iter().map(|&f| normal(f)).collect();
+            let mean = normals.iter().sum::<Vec3>();
+            if mean.norm() == 0.0 || mean.norm().is_nan() {
+                continue;
+            }
+            let mean = mean.normalize();
+            let flat = normals.iter().all(|n| n.dot(&mean) >= SLIDING_FLATNESS_COS);
+            let wetted = own.iter().filter(|&&f| wetting[f].w >= SLIDING_WETTED_FRACTION).count();
+            if wetted == own.len() && flat {
+                *m = Motion::Slide(mean);
+            } else if wetted == 0 {
+                *m = Motion::Surface(mean);
+            }
+        }
+        motion
+    }
+
+    /// The reference mesh displaced by the harmonic extension of the held
+    /// nodes' displacement, and the sweeps taken (module docs). Surface
+    /// nodes average over their surface neighbours (the surface's own
+    /// Laplacian), within their tangent plane; those of the free surface
+    /// are then put back onto the old surface, and the interior follows.
+    fn harmonic_positions(&self, motion: &[Motion]) -> (Vec<Vec3>, usize) {
+        let mesh = &self.model.mesh;
+        let (xr, x) = (&mesh.nodes, &self.state.positions_m);
+        let n = x.len();
+        let mut volume_nb: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut shortest = f64::INFINITY;
+        for e in &mesh.elements {
+            for [i, j] in hex8::EDGES {
+                let (a, b) = (e[i], e[j]);
+                volume_nb[a].push(b);
+                volume_nb[b].push(a);
+                shortest = shortest.min((xr[a] - xr[b]).norm());
+            }
+        }
+        let mut surface_nb: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for f in &self.model.faces {
+            for i in 0..4 {
+                let (a, b) = (f.nodes[i], f.nodes[(i + 1) % 4]);
+                surface_nb[a].push(b);
+                surface_nb[b].push(a);
+            }
+        }
+        for nb in volume_nb.iter_mut().chain(surface_nb.iter_mut()) {
+            nb.sort_unstable();
+            nb.dedup();
+        }
+        let tolerance = SWEEP_TOLERANCE * shortest;
+        let sweep = |y: &mut Vec<Vec3>, interior_only: bool| -> usize {
+            for k in 1..=MAX_SWEEPS {
+                let mut change: f64 = 0.0;
+                for a in 0..n {
+                    let (nb, plane) = match motion[a] {
+                        Motion::Held => continue,
+                        Motion::Free => (&volume_nb[a], None),
+                        Motion::Slide(nrm) | Motion::Surface(nrm) if !interior_only => (&surface_nb[a], Some(nrm)),
+                        _ => continue,
+                    };
+                    if nb.is_empty() {
+                        continue;
+                    }
+                    let mean_u = nb.iter().map(|&b| y[b] - xr[b]).sum::<Vec3>() / nb.len() as f64;
+                    let target = xr[a] + mean_u;
+                    let new = match plane {
+                        Some(nrm) => {
+                            let d = target - x[a];
+                            x[a] + d - nrm * nrm.dot(&d)
+                        }
+                        None => target,
+                    };
+                    change = change.max((new - y[a]).norm());
+                    y[a] = new;
+                }
+                if change <= tolerance {
+                    return k;
+                }
+            }
+            MAX_SWEEPS
+        };
+        let mut y = x.clone();
+        let mut sweeps = sweep(&mut y, false);
+        if motion.iter().any(|m| matches!(m, Motion::Surface(_))) {
+            let surface = OldSurface::new(x, &self.model.faces);
+            for a in 0..n {
+                if let Motion::Surface(_) = motion[a] {
+                    y[a] = surface.closest(y[a]);
+                }
+            }
+            sweeps += sweep(&mut y, true);
+        }
+        (y, sweeps)
+    }
+
+    /// The element containing `p` at positions `x` and its reference point,
+    /// searched from the `seeds` outwards over two rings of neighbours;
+    /// where none contains it, the nearest in reference coordinates, with
+    /// the point clamped into it.
+    fn locate(&self, x: &[Vec3], p: Vec3, seeds: &[usize]) -> (usize, [f64; 3]) {
+        let elements = &self.model.mesh.elements;
+        let mut visited: Vec<usize> = seeds.to_vec();
+        let mut frontier = seeds.to_vec();
+        let mut best = (f64::INFINITY, seeds[0], [0.0; 3]);
+        for _ring in 0..3 {
+            for &e in &frontier {
+                if let Some(xi) = hex8::reference_coords(&elements[e].map(|n| x[n]), p) {
+                    let over = xi.iter().map(|c| c.abs()).fold(0.0, f64::max);
+                    if over <= 1.0 + 1e-9 {
+                        return (e, xi);
+                    }
+                    if over < best.0 {
+                        best = (over, e, xi);
+                    }
+                }
+            }
+            let mut next = Vec::new();
+            for &e in &frontier {
+                for &a in &elements[e] {
+                    for &slot in self.model.node_elements.row(a) {
+                        let k = slot as usize / 8;
+                        if !visited.contains(&k) {
+                            visited.push(k);
+                            next.push(k);
+                        }
+                    }
+                }
+            }
+            frontier = next;
+        }
+        (best.1, best.2.map(|c| c.clamp(-1.0, 1.0)))
+    }
+
+    /// The mass metric and velocities on the new positions (module docs);
+    /// `None` if a moved element would be inverted at a Gauss point.
+    fn remap(&self, new_x: &[Vec3], moved: &[bool]) -> Option<(MassMetric, Vec<Vec3>)> {
+        let elements = &self.model.mesh.elements;
+        let (old_x, old_v) = (&self.state.positions_m, &self.state.velocities_m_per_s);
+        let old = &*self.state.metric;
+        let rho0 = self.model.config.material.density_kg_per_m3;
+        let moved_elements: Vec<usize> = (0..elements.len()).filter(|&e| elements[e].iter().any(|&a| moved[a])).collect();
+        let j_bar = |k: usize| element::volume_and_gradient(&elements[k].map(|n| old_x[n])).0 / old.ref_volume[k];
+        let mut ref_volume = old.ref_volume.clone();
+        let mut element_mass = old.element_mass.clone();
+        let (mut old_total, mut new_total) = (0.0, 0.0);
+        let mut new_volume = Vec::with_capacity(moved_elements.len());
+        for &e in &moved_elements {
+            let xe = elements[e].map(|n| new_x[n]);
+            let v = element::volume_and_gradient(&xe).0;
+            let centre = xe.iter().sum::<Vec3>() / 8.0;
+            let (k, _) = self.locate(old_x, centre, &[e]);
+            ref_volume[e] = v / j_bar(k);
+            old_total += old.ref_volume[e];
+            new_total += ref_volume[e];
+            new_volume.push(v);
+        }
+        let scale = old_total / new_total;
+        for (&e, &v) in moved_elements.iter().zip(&new_volume) {
+            ref_volume[e] *= scale;
+            let xe = elements[e].map(|n| new_x[n]);
+            element_mass[e] = fem::mass::element_lumped_mass(&xe, rho0 * ref_volume[e] / v).ok()?;
+        }
+        let metric = MassMetric::assemble(elements, ref_volume, element_mass, new_x.len());
+        let mut v = old_v.clone();
+        for a in (0..new_x.len()).filter(|&a| moved[a]) {
+            let seeds: Vec<usize> = self.model.node_elements.row(a).iter().map(|&s| s as usize / 8).collect();
+            let (k, xi) = self.locate(old_x, new_x[a], &seeds);
+            let n = hex8::shape(xi);
+            v[a] = (0..8).map(|b| old_v[elements[k][b]] * n[b]).sum();
+        }
+        let mut affected = vec![false; new_x.len()];
+        for &e in &moved_elements {
+            for &a in &elements[e] {
+                affected[a] = true;
+            }
+        }
+        let momentum = |m: &[f64], v: &[Vec3]| m.iter().zip(v).map(|(m, v)| v * *m).sum::<Vec3>();
+        let affected_mass: f64 = (0..new_x.len()).filter(|&a| affected[a]).map(|a| metric.mass[a]).sum();
+        let shift = (momentum(&old.mass, old_v) - momentum(&metric.mass, &v)) / affected_mass;
+        for a in (0..new_x.len()).filter(|&a| affected[a]) {
+            v[a] += shift;
+        }
+        Some((metric, v))
+    }
+}
+
+/// The surface before a rezone, as four triangles per face (two corners
+/// and the face's centre), for putting moved surface nodes back onto it.
+struct OldSurface {
+    triangles: Vec<[Vec3; 3]>,
+    centres: Vec<Vec3>,
+    /// Largest distance from a triangle's first corner (the face centre) to
+    /// its others, m.
+    reach: f64,
+}
+
+impl OldSurface {
+    fn new(x: &[Vec3], faces: &[fem::Quad]) -> Self {
+        let mut triangles = Vec::with_capacity(4 * faces.len());
+        let mut reach: f64 = 0.0;
+        for f in faces {
+            let q = f.nodes.map(|n| x[n]);
+            let c = q.iter().sum::<Vec3>() / 4.0;
+            for i in 0..4 {
+                let t = [c, q[i], q[(i + 1) % 4]];
+                reach = reach.max((t[1] - c).norm()).max((t[2] - c).norm());
+                triangles.push(t);
+            }
+        }
+        let centres = triangles.iter().map(|t| t[0]).collect();
+        Self { triangles, centres, reach }
+    }
+
+    /// The closest point of the surface to `p` (faces whose centre lies
+    /// within the distance to the nearest centre plus twice the reach).
+    fn closest(&self, p: Vec3) -> Vec3 {
+        let nearest = self.centres.iter().map(|c| (c - p).norm()).fold(f64::INFINITY, f64::min);
+        let radius = nearest + 2.0 * self.reach;
+        let mut best = (f64::INFINITY, p);
+        for (t, c) in self.triangles.iter().zip(&self.centres) {
+            if (c - p).norm() > radius {
+                continue;
+            }
+            let q = closest_on_triangle(p, t);
+            let d = (q - p).norm_squared();
+            if d < best.0 {
+                best = (d, q);
+            }
+        }
+        best.1
+    }
+}
+
+/// The point of triangle `t` closest to `p` (Ericson, *Real-Time Collision
+/// Detection*, 5.1.5: the Voronoi regions of the corners, edges and face).
+fn closest_on_triangle(p: Vec3, t: &[Vec3; 3]) -> Vec3 {
+    let [a, b, c] = *t;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(&bp), ac.dot(&bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(&cp), ac.dot(&cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}

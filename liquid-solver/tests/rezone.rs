@@ -1,0 +1,124 @@
+//! The rezone (`liquid_solver::rezone`): an undeformed mesh stays as it is;
+//! a sheared interior goes back to the harmonic mesh with its mass and
+//! linear momentum kept exactly and a linear velocity field carried over;
+//! a checkpoint taken before a rezone restores the old masses.
+
+use fem::generators::cube_sphere;
+use liquid_solver::capillarity::FaceWetting;
+use liquid_solver::{LiquidConfig, LiquidSolver, Vec3};
+
+const R: f64 = 5e-9;
+
+/// A drop of radius R whose bottom cap (face centres below -0.85 R) is
+/// wetted, so the cap's nodes hold the mesh in place: they are wetted but
+/// not flat, so they neither slide on a base nor move along the free surface.
+fn drop_with_wetted_cap() -> LiquidSolver {
+    let mut s = LiquidSolver::new(cube_sphere(R, 6, 3), LiquidConfig::water()).unwrap();
+    let x = s.positions().to_vec();
+    let wetting: Vec<FaceWetting> = s
+        .surface_faces()
+        .iter()
+        .map(|f| {
+            let c = f.nodes.iter().map(|&n| x[n]).sum::<Vec3>() / 4.0;
+            FaceWetting {
+                w: if c.z < -0.85 * R { 1.0 } else { 0.0 },
+                dw_dc: Vec3::zeros(),
+            }
+        })
+        .collect();
+    s.set_face_wetting(&wetting).unwrap();
+    s
+}
+
+fn on_surface(s: &LiquidSolver) -> Vec<bool> {
+    let mut b = vec![false; s.positions().len()];
+    for f in s.surface_faces() {
+        for &n in &f.nodes {
+            b[n] = true;
+        }
+    }
+    b
+}
+
+#[test]
+fn an_undeformed_drop_is_left_as_it_is() {
+    let mut s = drop_with_wetted_cap();
+    let before = s.checkpoint();
+    let r = s.rezone();
+    assert_eq!(r.moved_nodes, 0, "{r:?}");
+    assert!(!r.accepted);
+    assert_eq!(s.checkpoint(), before);
+}
+
+#[test]
+fn a_sheared_interior_returns_with_its_mass_and_momentum() {
+    let mut s = drop_with_wetted_cap();
+    let reference = s.mesh().nodes.clone();
+    let surface = on_surface(&s);
+    let (mass0, quality0) = (s.total_mass_kg(), s.min_scaled_jacobian());
+    // Shear the interior (x += 1.2 z (1 - r^2/R^2)); the surface stays.
+    let u = Vec3::new(3.0, -1.0, 2.0);
+    let omega = Vec3::new(0.0, 1e9, 2e9);
+    let mut st = s.checkpoint();
+    for (a, x) in st.positions_m.iter_mut().enumerate() {
+        if !surface[a] {
+            x.x += 1.2 * x.z * (1.0 - x.norm_squared() / (R * R));
+        }
+    }
+    st.velocities_m_per_s = st.positions_m.iter().map(|x| u + omega.cross(x)).collect();
+    s.restore(st).unwrap();
+    let (sheared, momentum) = (s.min_scaled_jacobian(), s.linear_momentum());
+    assert!(sheared < 0.5 * quality0, "the shear distorts: {sheared} against {quality0}");
+
+    let r = s.rezone();
+    assert!(r.accepted, "{r:?}");
+    assert!(r.quality_after > 0.99 * quality0, "{r:?}");
+    assert_eq!(r.moved_surface_nodes, 0, "the surface was not displaced: {r:?}");
+    // Back at the harmonic extension of zero displacement: the reference mesh.
+    let shortest = 0.1 * R / 6.0;
+    let back = s
+        .positions()
+        .iter()
+        .zip(&reference)
+        .map(|(x, x0)| (x - x0).norm())
+        .fold(0.0, f64::max);
+    assert!(back < 1e-3 * shortest, "largest distance from the reference mesh {back:e} m");
+    // Mass and linear momentum exactly (to rounding), the linear velocity
+    // field to the one shift that restores the momentum.
+    assert!(
+        (s.total_mass_kg() - mass0).abs() < 1e-13 * mass0,
+        "mass {} against {mass0}",
+        s.total_mass_kg()
+    );
+    let dp = (s.linear_momentum() - momentum).norm();
+    assert!(dp < 1e-12 * mass0 * u.norm(), "momentum changed by {dp:e} kg m/s");
+    let off = s
+        .positions()
+        .iter()
+        .zip(s.velocities())
+        .map(|(x, v)| (v - (u + omega.cross(x))).norm())
+        .fold(0.0, f64::max);
+    assert!(off < 0.05 * u.norm(), "velocity off the linear field by {off} m/s");
+    // The nodal masses come from the new shapes, summing to the same total.
+    assert!(s.masses().iter().all(|m| *m > 0.0));
+}
+
+#[test]
+fn a_checkpoint_before_a_rezone_restores_the_old_masses() {
+    let mut s = drop_with_wetted_cap();
+    let surface = on_surface(&s);
+    let mut st = s.checkpoint();
+    for (a, x) in st.positions_m.iter_mut().enumerate() {
+        if !surface[a] {
+            x.y += 0.5 * x.z * (1.0 - x.norm_squared() / (R * R));
+        }
+    }
+    s.restore(st).unwrap();
+    let saved = s.checkpoint();
+    let masses = s.masses().to_vec();
+    assert!(s.rezone().accepted);
+    assert_ne!(s.masses(), &masses[..]);
+    s.restore(saved.clone()).unwrap();
+    assert_eq!(s.masses(), &masses[..]);
+    assert_eq!(s.checkpoint(), saved);
+}

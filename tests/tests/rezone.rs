@@ -1,0 +1,82 @@
+//! The liquid's rezone through the user's path: the default spreading scene
+//! with `liquid.rezone_below_quality = 0.7` (the fresh mesh starts at 0.75,
+//! so the first rezone comes at step 170, 8.9 ps, as the base spreads) run
+//! over iceoryx2 and in one process. The two recordings agree bit for bit,
+//! the rezone raises the mesh's quality (measured 0.700 to 0.749), and the
+//! measures of the drop do not jump: the volume and the wetted area stay
+//! within 3e-3 and 3e-2 of the step before (measured 1.3e-3, the free
+//! surface's nodes put back onto its old facets, and 1.5e-2). The mass is
+//! held, so the compressible liquid takes the volume back (the unit tests
+//! in `liquid-solver/tests/rezone.rs` hold mass and momentum to rounding).
+
+use tests::*;
+
+fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
+    let d = scratch("rezone");
+    let text = std::fs::read_to_string(repo().join("scenes/droplet-spreading.toml")).unwrap();
+    let key = "bulk_modulus_pa = 2.2e9";
+    assert!(text.contains(key), "the scene's liquid changed");
+    let scene = d.join("spreading-rezoned.toml");
+    std::fs::write(&scene, text.replace(key, &format!("{key}\nrezone_below_quality = 0.7"))).unwrap();
+    let run = |out: &str, extra: &[&str]| {
+        let out = d.join(out);
+        let mut args = vec![
+            "run",
+            scene.to_str().unwrap(),
+            "--quiet",
+            "--max-steps",
+            "180",
+            "--record-every",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = coupler(&args);
+        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let ipc = run("ipc", &["--run-id", &run_id("rezone")]);
+    let mem = run("mem", &["--in-process"]);
+    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "rezoned spreading");
+
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
+    let rezones = summary["liquid_mesh"]["rezones"].as_u64().expect("liquid_mesh.rezones");
+    assert!(rezones >= 1, "{summary}");
+    let (h, rows) = observables_csv(&mem);
+    let c = |n: &str| column(&h, n);
+    let first = rows
+        .iter()
+        .position(|r| r[c("liquid.rezones")] >= 1.0)
+        .expect("a recorded step after the first rezone");
+    let (before, after) = (&rows[first - 1], &rows[first]);
+    let q = c("liquid.min_scaled_jacobian");
+    // The rezone follows the step after the last one recorded above 0.7.
+    assert!(
+        before[q] < 0.71 && after[q] > before[q] + 0.02,
+        "quality {} -> {}",
+        before[q],
+        after[q]
+    );
+    let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
+    assert!(rel("liquid.volume_m3") < 3e-3, "volume moved by {:e}", rel("liquid.volume_m3"));
+    assert!(
+        rel("liquid.wetted_area_m2") < 3e-2,
+        "wetted area moved by {:e}",
+        rel("liquid.wetted_area_m2")
+    );
+    eprintln!(
+        "first rezone at {:.2} ps: quality {:.3} -> {:.3}, volume {:.1e}, wetted area {:.1e}, {} rezones",
+        after[c("time_s")] * 1e12,
+        before[q],
+        after[q],
+        rel("liquid.volume_m3"),
+        rel("liquid.wetted_area_m2"),
+        rezones
+    );
+}
