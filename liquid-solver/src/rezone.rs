@@ -155,7 +155,7 @@ impl LiquidSolver {
         };
         let before = (
             self.kinetic_energy_j(),
-            self.stored_energy_now_j(),
+            self.evaluate_unchecked().stored_energy_j(),
             self.angular_momentum(),
             self.total_mass_kg(),
         );
@@ -164,23 +164,10 @@ impl LiquidSolver {
         self.state.metric = Arc::new(metric);
         report.accepted = true;
         report.kinetic_energy_change_j = self.kinetic_energy_j() - before.0;
-        report.stored_energy_change_j = self.stored_energy_now_j() - before.1;
+        report.stored_energy_change_j = self.evaluate_unchecked().stored_energy_j() - before.1;
         report.angular_momentum_change = (self.angular_momentum() - before.2).norm();
         report.mass_change_kg = self.total_mass_kg() - before.3;
         report
-    }
-
-    /// Stored volumetric energy `Σ_e V_e W(v_e / V_e)` at the current positions, J.
-    fn stored_energy_now_j(&self) -> f64 {
-        let x = &self.state.positions_m;
-        let kappa = self.model.config.material.bulk_modulus_pa;
-        self.model
-            .mesh
-            .elements
-            .iter()
-            .zip(&self.state.metric.ref_volume)
-            .map(|(e, &v0)| v0 * element::stored_energy_density(kappa, element::volume_and_gradient(&e.map(|n| x[n])).0 / v0))
-            .sum()
     }
 
     /// Which nodes may move, and how (module docs).
