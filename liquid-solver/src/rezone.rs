@@ -4,7 +4,8 @@
 //! A spreading drop lays its free surface down onto the solid: the elements
 //! of the wetted base, where the cube-sphere's block corners meet it, shear
 //! until they tangle (`coupler::mesh_quality`). A rezone keeps the body's
-//! surface as it is and moves the nodes inside it.
+//! shape and its contact line's nodes, and moves the other nodes over its
+//! surface and inside it.
 //!
 //! ## Where the nodes go
 //! The new positions are the reference mesh `X` displaced by the discrete
@@ -16,15 +17,22 @@
 //! * Interior nodes move freely.
 //! * A surface node whose faces are all wetted ([`SLIDING_WETTED_FRACTION`])
 //!   and flat ([`SLIDING_FLATNESS_COS`]), the wetted base on a plate or on
-//!   the copper, slides in its tangent plane: its normal coordinate is held,
-//!   so the base stays where it is and its area does not change.
-//! * Every other surface node is held: the free surface, the contact line
-//!   and their wetting stay exactly as they were.
+//!   the copper, slides in its tangent plane (averaging over its surface
+//!   neighbours): its normal coordinate is held, so the base stays where it
+//!   is and its area does not change.
+//! * A surface node none of whose faces is that wetted, the free surface
+//!   down to the contact line, slides along the surface in the same way and
+//!   is then put back onto the surface's old facets (the closest point of
+//!   four triangles per face); the interior follows in further sweeps.
+//! * The rest, nodes with a wetted face and a less wetted or tilted one
+//!   (the edge of the base: the contact line), are held, so the contact
+//!   line stays where the flow put it.
 //!
 //! An undeformed mesh is its own harmonic extension (`u = 0`), so a rezone
 //! moves what the flow has sheared and leaves the rest. A rezone that would
-//! not raise the smallest scaled Jacobian, or that would invert an element,
-//! is refused and changes nothing.
+//! not raise the smallest scaled Jacobian, or that would leave an element
+//! inverted, is refused and changes nothing; so is one where no node is
+//! held (a drop that touches nothing: nothing fixes the mesh in place).
 //!
 //! ## What is remapped (first order in the node shift)
 //! * The velocity of a moved node: the old trilinear field at its new
@@ -58,11 +66,6 @@ pub const SLIDING_WETTED_FRACTION: f64 = 0.99;
 /// mean (about 2.6 degrees): flat to where the shift along the face leaves the
 /// surface by less than a thousandth of the shift times its faces' tilt.
 pub const SLIDING_FLATNESS_COS: f64 = 0.999;
-
-/// A surface node with a face at least this wetted that does not slide on
-/// the base is on the contact line, and held there; the others move along
-/// the free surface.
-pub const CONTACT_WETTED_FRACTION: f64 = 0.5;
 
 /// The sweeps stop when no node moves by more than this fraction of the
 /// shortest edge of the reference mesh.
