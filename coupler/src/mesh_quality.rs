@@ -40,6 +40,24 @@ pub struct MeshQualitySummary {
     pub rezone_energy_change_j: Option<f64>,
 }
 
+impl MeshQualitySummary {
+    /// The console line of a run: the smallest quality, when the warning
+    /// started, and the rezones.
+    pub fn line(&self) -> String {
+        let mut line = format!(
+            "liquid mesh: smallest scaled Jacobian {:.3} at {:.3e} s",
+            self.min_scaled_jacobian, self.min_at_s
+        );
+        if let Some(t) = self.below_warning_from_s {
+            line += &format!(", below {TANGLING_WARNING} from {t:.3e} s");
+        }
+        if let Some(n) = self.rezones {
+            line += &format!(", {n} rezones ({:.2e} J added)", self.rezone_energy_change_j.unwrap_or(0.0));
+        }
+        line
+    }
+}
+
 /// Watches `liquid.min_scaled_jacobian` over a run (module docs).
 #[derive(Clone, Debug, Default)]
 pub struct QualityWatch {
@@ -113,5 +131,9 @@ mod tests {
         }
         let s = w.finish().unwrap();
         assert_eq!((s.rezones, s.rezone_energy_change_j), (Some(3), Some(5e-20)));
+        assert_eq!(
+            s.line(),
+            "liquid mesh: smallest scaled Jacobian 0.500 at 0.000e0 s, 3 rezones (5.00e-20 J added)"
+        );
     }
 }

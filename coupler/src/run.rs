@@ -138,6 +138,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
         );
     }
+    if let Some(m) = &s.liquid_mesh {
+        println!("{}", m.line());
+    }
     println!(
         "{} run {}: {} steps, t = {:.6e} s, {} iterations, wall {:.3} s ({:.3e} s per exchange)",
         s.mode, s.run_id, s.steps, s.time_s, s.iterations, s.wall_s, s.wall_per_exchange_s

@@ -39,10 +39,14 @@ fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
         args.extend_from_slice(extra);
         let o = coupler(&args);
         assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
-        out
+        (out, String::from_utf8_lossy(&o.stdout).into_owned())
     };
-    let ipc = run("ipc", &["--run-id", &run_id("rezone")]);
-    let mem = run("mem", &["--in-process"]);
+    let (ipc, _) = run("ipc", &["--run-id", &run_id("rezone")]);
+    let (mem, printed) = run("mem", &["--in-process"]);
+    assert!(
+        printed.contains("liquid mesh: smallest scaled Jacobian") && printed.contains(" rezones ("),
+        "{printed}"
+    );
     assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "rezoned spreading");
 
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
