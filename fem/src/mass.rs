@@ -36,15 +36,27 @@ pub fn lumped_mass(mesh: &HexMesh, density_kg_m3: f64) -> Result<Vec<f64>, MeshE
 /// Row-sum lumped nodal masses (kg) with a density (kg/m^3) per element,
 /// given as a function of the element index.
 pub fn lumped_mass_per_element(mesh: &HexMesh, density_kg_m3: impl Fn(usize) -> f64) -> Result<Vec<f64>, MeshError> {
-    let mut mass = vec![0.0; mesh.n_nodes()];
-    for (e, conn) in mesh.elements.iter().enumerate() {
-        let me = element_lumped_mass(&mesh.element_coords(e), density_kg_m3(e))
-            .map_err(|jacobian| MeshError::InvertedAtGaussPoint { element: e, jacobian })?;
+    let shares = (0..mesh.n_elements())
+        .map(|e| {
+            element_lumped_mass(&mesh.element_coords(e), density_kg_m3(e))
+                .map_err(|jacobian| MeshError::InvertedAtGaussPoint { element: e, jacobian })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(assemble_lumped_mass(&mesh.elements, &shares, mesh.n_nodes()))
+}
+
+/// Nodal masses (kg) from each element's lumped shares at its eight nodes
+/// (`shares[e][a]` at node `elements[e][a]`), summed in element order: the
+/// same floating-point sum for any caller, so masses assembled from stored
+/// shares equal [`lumped_mass`] bit for bit.
+pub fn assemble_lumped_mass(elements: &[[usize; 8]], shares: &[[f64; 8]], n_nodes: usize) -> Vec<f64> {
+    let mut mass = vec![0.0; n_nodes];
+    for (conn, me) in elements.iter().zip(shares) {
         for a in 0..8 {
             mass[conn[a]] += me[a];
         }
     }
-    Ok(mass)
+    mass
 }
 
 #[cfg(test)]

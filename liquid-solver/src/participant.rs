@@ -245,8 +245,6 @@ pub struct RezonePolicy {
     pub count: u32,
     /// The energy the rezones added (kinetic and stored; negative: removed), J.
     pub energy_change_j: f64,
-    /// The last rezone's report.
-    pub last: Option<RezoneReport>,
 }
 
 /// See [`RezonePolicy`].
@@ -260,7 +258,6 @@ impl RezonePolicy {
             next_below: below_quality,
             count: 0,
             energy_change_j: 0.0,
-            last: None,
         }
     }
 
@@ -283,7 +280,6 @@ impl RezonePolicy {
             self.count += 1;
             self.energy_change_j += r.kinetic_energy_change_j + r.stored_energy_change_j;
         }
-        self.last = Some(r);
         Some(r)
     }
 }
@@ -424,16 +420,6 @@ impl LiquidParticipant {
         };
         p.gather();
         p
-    }
-
-    /// Sets when the mesh is rezoned (None: never).
-    pub fn set_rezone(&mut self, policy: Option<RezonePolicy>) {
-        self.rezone = policy;
-    }
-
-    /// When the mesh is rezoned, and what the rezones did so far.
-    pub fn rezone(&self) -> Option<&RezonePolicy> {
-        self.rezone.as_ref()
     }
 
     /// The solver.

@@ -102,15 +102,11 @@ pub struct MassMetric {
 }
 
 impl MassMetric {
-    /// Assembles the nodal masses from per-element shares, in element order
-    /// (the sum `fem::mass::lumped_mass` forms, bit for bit).
+    /// Assembles the nodal masses from per-element shares
+    /// ([`fem::mass::assemble_lumped_mass`]: the sum `fem::mass::lumped_mass`
+    /// forms, bit for bit).
     pub fn assemble(elements: &[[usize; 8]], ref_volume: Vec<f64>, element_mass: Vec<[f64; 8]>, n_nodes: usize) -> Self {
-        let mut mass = vec![0.0; n_nodes];
-        for (conn, me) in elements.iter().zip(&element_mass) {
-            for a in 0..8 {
-                mass[conn[a]] += me[a];
-            }
-        }
+        let mass = fem::mass::assemble_lumped_mass(elements, &element_mass, n_nodes);
         let inv_mass = mass.iter().map(|m| 1.0 / m).collect();
         Self {
             ref_volume,
@@ -664,12 +660,15 @@ impl LiquidSolver {
     /// set them again if they changed.
     pub fn restore(&mut self, state: LiquidState) -> Result<(), LiquidError> {
         let n = self.model.mesh.nodes.len();
-        for (what, got) in [
-            ("checkpoint positions", state.positions_m.len()),
-            ("checkpoint velocities", state.velocities_m_per_s.len()),
+        let n_elements = self.model.mesh.elements.len();
+        for (what, got, expected) in [
+            ("checkpoint positions", state.positions_m.len(), n),
+            ("checkpoint velocities", state.velocities_m_per_s.len(), n),
+            ("checkpoint nodal masses", state.metric.mass.len(), n),
+            ("checkpoint reference volumes", state.metric.ref_volume.len(), n_elements),
         ] {
-            if got != n {
-                return Err(LengthMismatch { what, got, expected: n }.into());
+            if got != expected {
+                return Err(LengthMismatch { what, got, expected }.into());
             }
         }
         self.state = state;

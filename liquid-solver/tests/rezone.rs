@@ -121,4 +121,10 @@ fn a_checkpoint_before_a_rezone_restores_the_old_masses() {
     s.restore(saved.clone()).unwrap();
     assert_eq!(s.masses(), &masses[..]);
     assert_eq!(s.checkpoint(), saved);
+    // A checkpoint of another mesh's masses is refused by name.
+    let other = LiquidSolver::new(cube_sphere(R, 4, 2), LiquidConfig::water()).unwrap();
+    let mut wrong = saved;
+    wrong.metric = other.checkpoint().metric;
+    let err = s.restore(wrong).unwrap_err().to_string();
+    assert!(err.contains("checkpoint nodal masses"), "{err}");
 }

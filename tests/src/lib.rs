@@ -247,6 +247,12 @@ pub fn observables_csv(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// The index of column `name` in an `observables.csv` header (panics,
+/// naming it, if there is none).
+pub fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
 /// The cells of a CSV line (double quotes as `coupler bench` writes them).
 pub fn csv_cells(line: &str) -> Vec<String> {
     let (mut out, mut cur, mut quoted, mut chars) = (Vec::new(), String::new(), false, line.chars().peekable());

@@ -11,10 +11,6 @@
 
 use tests::*;
 
-fn column(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
-}
-
 #[test]
 fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
     let d = scratch("rezone");

@@ -6,10 +6,6 @@
 
 use tests::*;
 
-fn column(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))
-}
-
 /// The default spreading scene at its automatic step, every step recorded
 /// for its first 140 (7 ps): the drop starts 0.25 nm above the copper and
 /// is pulled onto it, and rings of faces join the contact at about 4, 5.5

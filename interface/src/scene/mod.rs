@@ -510,6 +510,13 @@ end_time_s = 1e-10
             let msg = parse(&with(bad)).unwrap_err().to_string();
             assert!(msg.contains("liquid.rezone_below_quality") && msg.contains("0.7"), "{bad}: {msg}");
         }
+        // A free drop has no contact line to hold: the key is refused by name.
+        let free = FREE.replace("mesh = \"mesh1\"", "mesh = \"mesh1\"\nrezone_below_quality = 0.4");
+        let msg = parse(&free).unwrap_err().to_string();
+        assert!(
+            msg.contains("liquid.rezone_below_quality") && msg.contains("nothing to wet"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -437,9 +437,13 @@ pub(crate) fn build(raw: SceneFile, origin: &str, base_dir: &Path, source: Strin
             if cap.gamma_w_n_per_m.is_some() {
                 return Err(not_applicable("capillarity.gamma_w_n_per_m", why));
             }
-            Bodies::FreeLiquid {
-                liquid: liquid(origin, base_dir, table, cap.gamma_gl_n_per_m)?,
+            let liquid = liquid(origin, base_dir, table, cap.gamma_gl_n_per_m)?;
+            if liquid.rezone_below_quality.is_some() {
+                // A rezone holds the contact line's nodes; a free drop has
+                // none, so nothing would fix its mesh in place.
+                return Err(not_applicable("liquid.rezone_below_quality", why));
             }
+            Bodies::FreeLiquid { liquid }
         }
         (Some(table), RawSubstrate::Meets(substrate)) => {
             let a = raw.adhesion.ok_or_else(|| {
