@@ -43,12 +43,18 @@
 //! path, `liquid_solver::run::run`, which steps at the given step), the
 //! test of the liquid's estimate. Writes `stability.csv` and `stability.md`.
 //!
+//! **The substrate study** (`coupler bench --substrates --out DIR`): the
+//! spreading drop on substrates from copper down to a soft solid and on
+//! damped copper, the wetting ridge against the linear-elastic estimate
+//! ([`substrates`]). Writes `substrates.csv`, `substrates.md` and `ridge.png`.
+//!
 //! **The scaling table** (`coupler bench --scaling --out DIR`): wall time per
 //! step against mesh size for each solver alone and for the adhesion per
 //! interface point, with the log-log slopes ([`scaling`]). Writes
 //! `scaling.csv` and `scaling.md`.
 
 mod scaling;
+mod substrates;
 
 use crate::plot::{self, Series};
 use crate::run::{execute, RunArgs};
@@ -78,6 +84,13 @@ pub struct BenchArgs {
     /// their log-log slopes. `--quick`: the two smallest sizes.
     #[arg(long)]
     pub scaling: bool,
+    /// The spreading drop on substrates from copper down to a soft solid
+    /// and on damped copper (substrates.csv, substrates.md, ridge.png)
+    /// instead of the sweep: the wetting ridge against the linear-elastic
+    /// estimate and the contact-radius curve against copper's.
+    /// `--quick`: copper and the softest solid to 3 ps.
+    #[arg(long, conflicts_with_all = ["scaling", "stability"])]
+    pub substrates: bool,
     /// Directory holding the scene files.
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
@@ -603,6 +616,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let wanted = |k: Kind| args.only.as_ref().is_none_or(|o| k.name().contains(o.as_str()));
     if args.stability {
         return stability(&runner, &wanted);
+    }
+    if args.substrates {
+        return substrates::run(&runner, args);
     }
     let settings: Vec<Setting> = sweep(args.quick).into_iter().filter(|s| wanted(s.kind)).collect();
     let started = std::time::Instant::now();

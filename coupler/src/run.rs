@@ -137,6 +137,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             "contact angle {:.2} deg{target}, tilt {:.2} deg, contact radius {:.4e} m, base radius {:.4e} m, apex {:.4e} m; adhesion forces balance to {:.2e}",
             w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
         );
+        if let (Some(h), Some(r), Some(d)) = (w.ridge_height_m, w.ridge_radius_m, w.dip_depth_m) {
+            println!("substrate: wetting ridge {h:.3e} m at radius {r:.4e} m, dip {d:.3e} m (against the static start)");
+        }
     }
     if let Some(m) = &s.liquid_mesh {
         println!("{}", m.line());

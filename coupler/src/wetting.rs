@@ -19,6 +19,8 @@
 //!   `early_fit_range_s` that window in t - t0. Null with fewer than four
 //!   samples in the window. The inertial-capillary law has n = 1/2,
 //!   r ~ (gamma R / rho)^(1/4) t^(1/2); Tanner's viscous law n = 1/10.
+//! * `ridge_height_m`, `ridge_radius_m`, `dip_depth_m`: an elastic
+//!   substrate's wetting ridge at the end (the solid's observables).
 //! * The cap of volume V and contact angle theta has base radius
 //!   r = (3 V / (pi f(theta)))^(1/3), f = (2 - 3 cos theta + cos^3 theta) / sin^3 theta,
 //!   and apex height h = r (1 - cos theta) / sin theta.
@@ -70,6 +72,16 @@ pub struct WettingSummary {
     /// t0, the first recorded time with a contact line, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_contact_s: Option<f64>,
+    /// Final wetting ridge of an elastic substrate: the largest rise of its
+    /// surface since the static start, m (`solid_solver::ridge`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ridge_height_m: Option<f64>,
+    /// Where that rise is: its distance from the substrate's axis, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ridge_radius_m: Option<f64>,
+    /// The largest fall of the substrate's surface since the start, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dip_depth_m: Option<f64>,
 }
 
 /// The early spreading law of a contact-radius series (time s, radius m):
@@ -164,6 +176,9 @@ impl WettingTracker {
         s.contact_radius_m = get("contact_radius_m");
         s.apex_height_m = get("apex_height_m");
         s.wetted_area_m2 = get("wetted_area_m2");
+        s.ridge_height_m = solid.get("ridge_height_m").copied();
+        s.ridge_radius_m = solid.get("ridge_radius_m").copied();
+        s.dip_depth_m = solid.get("dip_depth_m").copied();
     }
 
     /// Takes one recorded step's time, s, and the liquid's contact radius.

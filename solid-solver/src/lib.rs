@@ -12,6 +12,7 @@
 //!   reaction force.
 //! * [`substrate`]: one enum over the three kinds (plus "none"), so a scene
 //!   swaps one for another by `substrate.kind`.
+//! * [`ridge`]: the wetting ridge, the surface's rise and fall since the start.
 //! * [`statics`]: a Newton solver and the tangent's inertia (stability
 //!   checks) on a skyline LDL^T factorisation.
 //! * [`config`]: the plain configuration and its adapter from a scene;
@@ -48,6 +49,7 @@ pub mod error;
 pub mod load;
 pub mod material;
 pub mod participant;
+pub mod ridge;
 pub mod rigid;
 pub mod run;
 pub mod statics;

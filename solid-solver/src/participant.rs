@@ -16,9 +16,12 @@
 //! tractions, Pa), `force` the quadrature sum (N); rigid — the pose, no node
 //! tractions, `force` the reaction force (N). The observables add the
 //! adhesion force and Σ|t| da and, for an elastic substrate, the wetting
-//! reaction.
+//! reaction and the wetting ridge ([`crate::ridge`]: `ridge_height_m`,
+//! `ridge_radius_m`, `dip_depth_m` against the static start, over the nodes
+//! with an adhesion traction).
 
 use crate::config::SolidConfig;
+use crate::ridge::surface_relief;
 use crate::substrate::{Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
 use interface::adhesion::{equilibrium_gap_truncated, LjParams, WettingReaction};
@@ -45,6 +48,9 @@ pub struct SolidParticipant {
     force_abs_n: f64,
     /// A sphere's support plate: its share of the last step's adhesion reaction, N.
     support_force: Vec3,
+    /// The interface nodes at the start (after the static start), m: what
+    /// the wetting ridge is measured against.
+    start_positions: Vec<Vec3>,
 }
 
 fn participant_error(e: SolidError) -> ParticipantError {
@@ -91,7 +97,13 @@ impl SolidParticipant {
         let mut state = InterfaceState::none();
         state.faces = faces.clone();
         sub.write_state(&mut state);
+        let start_positions = if sub.geometry() == Geometry::Mesh {
+            state.positions.clone()
+        } else {
+            Vec::new()
+        };
         Self {
+            start_positions,
             sub,
             law,
             wetting: None,
@@ -224,11 +236,73 @@ impl Participant for SolidParticipant {
         if self.state.geometry == Geometry::Mesh {
             let top = self.state.positions.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
             o.insert("lowest_interface_z_m".into(), top);
+            let reached: Vec<bool> = self.state.tractions.iter().map(|t| t.norm_squared() > 0.0).collect();
+            // Zero before the liquid reaches the surface (the columns exist from the first row).
+            let r = surface_relief(&self.start_positions, &self.state.positions, &reached).unwrap_or_default();
+            o.insert("ridge_height_m".into(), r.ridge_height_m);
+            o.insert("ridge_radius_m".into(), r.ridge_radius_m);
+            o.insert("dip_depth_m".into(), r.dip_depth_m);
         }
         o
     }
 
     fn set_threads(&mut self, threads: usize) {
         self.sub.set_threads(threads);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// The wetting ridge counts only the nodes the liquid's adhesion
+    /// reaches: a node of the rim raised as a wave would raise it is not the
+    /// ridge, the nodes under a liquid patch are.
+    #[test]
+    fn the_ridge_is_measured_where_the_liquid_reaches() {
+        let text = include_str!("../../scenes/droplet-spreading.toml");
+        let plan = Plan::from_toml_str(text, "droplet-spreading.toml", Path::new("../scenes")).unwrap();
+        let mut p = SolidParticipant::from_plan(&plan).unwrap();
+        let o = p.observables();
+        assert_eq!((o["ridge_height_m"], o["dip_depth_m"]), (0.0, 0.0), "nothing reached yet");
+
+        let e = p.sub.as_elastic_mut().unwrap();
+        let rim = *e
+            .interface()
+            .local
+            .nodes
+            .iter()
+            .max_by(|&&a, &&b| e.positions()[a].xy().norm().total_cmp(&e.positions()[b].xy().norm()))
+            .unwrap();
+        let mut x = e.positions().to_vec();
+        x[rim].z += 5e-12;
+        let v = e.velocities().to_vec();
+        e.set_initial(&x, &v).unwrap();
+
+        // A flat 2 nm square of liquid, 0.3 nm above the copper's centre, facing down.
+        let (half, n, z) = (1e-9, 4usize, 0.3e-9);
+        let mut pos = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let s = |k: usize| -half + 2.0 * half * k as f64 / n as f64;
+                pos.push(Vec3::new(s(i), s(j), z));
+            }
+        }
+        let id = |i: usize, j: usize| (i + (n + 1) * j) as u32;
+        let faces: Vec<Face> = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k % n, k / n);
+                [id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)]
+            })
+            .collect();
+        let velocities = vec![Vec3::zeros(); pos.len()];
+        let partner = InterfaceState::mesh(0.0, Arc::from(faces), pos, velocities);
+        p.advance(1e-15, &partner).unwrap();
+        let o = p.observables();
+        let (h, r) = (o["ridge_height_m"], o["ridge_radius_m"]);
+        println!("ridge {h:e} m at {r:e} m, dip {:e} m", o["dip_depth_m"]);
+        assert!(h > 0.0 && h < 1e-12, "the pulled nodes' rise after 1 fs, not the rim's 5 pm: {h:e}");
+        assert!(r < half * 2f64.sqrt() + 1.6e-9, "under the patch, not at the rim: {r:e} m");
     }
 }

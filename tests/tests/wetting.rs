@@ -2,7 +2,7 @@
 //! liquid's and the solid's adhesion forces are action and reaction at every
 //! recorded step, and so are the forces of the wetting energy; the run's
 //! summary.json reports the largest imbalance it saw, and the contact
-//! measures of its last step.
+//! measures and the copper's wetting ridge of its last step.
 
 use tests::*;
 
@@ -82,4 +82,17 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
         last[c("liquid.contact_line_edges")] >= 8.0 && last[c("liquid.wetted_area_m2")] > 3e-18,
         "{last:?}"
     );
+    // The copper's wetting ridge: zero before the liquid reaches it, then a
+    // rise of a picometre or so (0.92 pm at 20 ps, README *Substrate
+    // stiffness*), which the summary reports as of the last step.
+    assert_eq!(rows[0][c("solid.ridge_height_m")], 0.0, "nothing reached at the start");
+    let ridge = last[c("solid.ridge_height_m")];
+    assert!((1e-13..1e-11).contains(&ridge), "ridge {ridge:e} m");
+    assert!(
+        last[c("solid.ridge_radius_m")] < 5e-9 && last[c("solid.dip_depth_m")] > 0.0,
+        "{last:?}"
+    );
+    assert_eq!(w["ridge_height_m"].as_f64(), Some(ridge));
+    assert_eq!(w["ridge_radius_m"].as_f64(), Some(last[c("solid.ridge_radius_m")]));
+    assert_eq!(w["dip_depth_m"].as_f64(), Some(last[c("solid.dip_depth_m")]));
 }
