@@ -48,11 +48,16 @@
 //! damped copper, the wetting ridge against the linear-elastic estimate
 //! ([`substrates`]). Writes `substrates.csv`, `substrates.md` and `ridge.png`.
 //!
+//! **The mesh comparison** (`coupler bench --meshes --out DIR`): the
+//! spreading drop on meshes 1 to 3, the curves against mesh 3's
+//! ([`meshes`]). Writes `meshes.csv`, `meshes.md` and two plots.
+//!
 //! **The scaling table** (`coupler bench --scaling --out DIR`): wall time per
 //! step against mesh size for each solver alone and for the adhesion per
 //! interface point, with the log-log slopes ([`scaling`]). Writes
 //! `scaling.csv` and `scaling.md`.
 
+mod meshes;
 mod scaling;
 mod substrates;
 
@@ -91,6 +96,12 @@ pub struct BenchArgs {
     /// `--quick`: copper and the softest solid to 3 ps.
     #[arg(long, conflicts_with_all = ["scaling", "stability"])]
     pub substrates: bool,
+    /// The spreading drop on meshes 1, 2 and 3 to 20 ps, every step
+    /// recorded (meshes.csv, meshes.md, meshes-radius.png, meshes-tilt.png)
+    /// instead of the sweep: the curves' differences from mesh 3.
+    /// `--quick`: meshes 1 and 2 to 3 ps.
+    #[arg(long, conflicts_with_all = ["scaling", "stability", "substrates"])]
+    pub meshes: bool,
     /// Directory holding the scene files.
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
@@ -619,6 +630,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
     if args.substrates {
         return substrates::run(&runner, args);
+    }
+    if args.meshes {
+        return meshes::run(&runner, args);
     }
     let settings: Vec<Setting> = sweep(args.quick).into_iter().filter(|s| wanted(s.kind)).collect();
     let started = std::time::Instant::now();
