@@ -48,16 +48,17 @@
 //! damped copper, the wetting ridge against the linear-elastic estimate
 //! ([`substrates`]). Writes `substrates.csv`, `substrates.md` and `ridge.png`.
 //!
-//! **The mesh comparison** (`coupler bench --meshes --out DIR`): the
-//! spreading drop on meshes 1 to 3, the curves against mesh 3's
-//! ([`meshes`]). Writes `meshes.csv`, `meshes.md` and two plots.
+//! **The mesh comparison and the angles** (`coupler bench --meshes` and
+//! `--angles`): the spreading drop on meshes 1 to 3, its curves against
+//! mesh 3's, and at target angles 50, 90 and 120 degrees, when the curves
+//! separate ([`curves`]).
 //!
 //! **The scaling table** (`coupler bench --scaling --out DIR`): wall time per
 //! step against mesh size for each solver alone and for the adhesion per
 //! interface point, with the log-log slopes ([`scaling`]). Writes
 //! `scaling.csv` and `scaling.md`.
 
-mod meshes;
+mod curves;
 mod scaling;
 mod substrates;
 
@@ -102,6 +103,12 @@ pub struct BenchArgs {
     /// `--quick`: meshes 1 and 2 to 3 ps.
     #[arg(long, conflicts_with_all = ["scaling", "stability", "substrates"])]
     pub meshes: bool,
+    /// The spreading drop at target angles 50, 90 and 120 degrees to 30
+    /// ps, every step recorded (angles.csv, angles.md and three plots)
+    /// instead of the sweep: when the curves separate.
+    /// `--quick`: 50 and 120 degrees to 2 ps.
+    #[arg(long, conflicts_with_all = ["scaling", "stability", "substrates", "meshes"])]
+    pub angles: bool,
     /// Directory holding the scene files.
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
@@ -632,7 +639,10 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         return substrates::run(&runner, args);
     }
     if args.meshes {
-        return meshes::run(&runner, args);
+        return curves::meshes(&runner, args);
+    }
+    if args.angles {
+        return curves::angles(&runner, args);
     }
     let settings: Vec<Setting> = sweep(args.quick).into_iter().filter(|s| wanted(s.kind)).collect();
     let started = std::time::Instant::now();
