@@ -255,14 +255,9 @@ pub(super) fn run(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
                     None => row.detail = "no reference curve".into(),
                 }
             }
-            Outcome::Unstable(msg) => {
-                row.status = "unstable";
-                row.detail = msg;
-            }
-            Outcome::Failed(msg) => {
-                row.status = "refused";
-                row.detail = msg;
-            }
+            // A substrate the static start refuses (past its Gurtin–Murdoch limit) is a row too.
+            Outcome::Unstable(msg) => (row.status, row.detail) = ("unstable", msg),
+            Outcome::Failed(msg) => (row.status, row.detail) = ("refused", msg),
         }
         eprintln!(
             "bench --substrates: {}: {} in {:.1} s, ridge {:.3e} m at {:.3e} m (estimate {:.3e} m) {}",
