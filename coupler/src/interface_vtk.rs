@@ -40,6 +40,26 @@ fn sphere_state(s: &InterfaceState) -> InterfaceState {
     InterfaceState::mesh(s.time, std::sync::Arc::from(Vec::new()), x, v)
 }
 
+/// The faces a surface of this geometry is drawn with: a mesh's own
+/// (`mesh_faces`), the drawn sphere's, or none (a plate, no surface).
+pub fn drawn_faces(geometry: Geometry, mesh_faces: Vec<[usize; 4]>) -> Option<Vec<[usize; 4]>> {
+    match geometry {
+        Geometry::Mesh => Some(mesh_faces),
+        Geometry::Sphere => Some(sphere_faces()),
+        Geometry::Plate | Geometry::None => None,
+    }
+}
+
+/// Writes one state as drawn ([`drawn_faces`]): a mesh as it is, a rigid
+/// sphere as the drawn sphere at its pose.
+pub fn write_drawn_vtu(path: &Path, s: &InterfaceState, faces: &[[usize; 4]]) -> anyhow::Result<()> {
+    if s.geometry == Geometry::Sphere {
+        write_interface_vtu(path, &sphere_state(s), faces)
+    } else {
+        write_interface_vtu(path, s, faces)
+    }
+}
+
 /// The VTK series of one run.
 pub struct InterfaceVtk {
     clock: FrameClock,
@@ -54,10 +74,8 @@ impl InterfaceVtk {
         let dir = out.file("vtk")?;
         let mut series = Vec::new();
         for (role, s) in states {
-            let faces = match s.geometry {
-                Geometry::Mesh => s.faces.iter().map(|f| f.map(|n| n as usize)).collect(),
-                Geometry::Sphere => sphere_faces(),
-                Geometry::Plate | Geometry::None => continue,
+            let Some(faces) = drawn_faces(s.geometry, s.faces.iter().map(|f| f.map(|n| n as usize)).collect()) else {
+                continue;
             };
             let pvd = fem::vtk::PvdWriter::create(dir.join(format!("{role}-interface.pvd")))?;
             series.push((role, faces, pvd));
@@ -79,11 +97,7 @@ impl InterfaceVtk {
             let Some((_, state)) = states.iter().find(|(r, _)| r == role) else {
                 continue;
             };
-            if state.geometry == Geometry::Sphere {
-                write_interface_vtu(&pvd.dir().join(&name), &sphere_state(state), faces)?;
-            } else {
-                write_interface_vtu(&pvd.dir().join(&name), state, faces)?;
-            }
+            write_drawn_vtu(&pvd.dir().join(&name), state, faces)?;
             pvd.push(time_s, &name)?;
         }
         Ok(())

@@ -26,7 +26,7 @@
 //! schema is refused by name; a message whose content is not what its
 //! schema says is refused by the verb that needs it, naming topic and step.
 
-use crate::interface_vtk::write_interface_vtu;
+use crate::interface_vtk::{drawn_faces, write_drawn_vtu};
 use crate::record::{decode_point_cloud, LOG_TIME_SCALE};
 use anyhow::{bail, Context};
 use interface::exchange::{Face, Geometry, InterfaceState, RigidPose, Role, Vec3};
@@ -510,15 +510,20 @@ fn export(rec: &Recording, out: &Path) -> anyhow::Result<()> {
         let msgs: Vec<&Value> = rec.on(&format!("/{role}/observables")).collect();
         let (k, r) = table(&msgs);
         write_csv(&out.join(format!("observables-{role}.csv")), &k, &r)?;
-        let topology = faces_of(rec, role)?;
-        let faces: Vec<[usize; 4]> = topology.iter().map(|f| f.map(|n| n as usize)).collect();
+        let mesh_faces: Vec<[usize; 4]> = faces_of(rec, role)?.iter().map(|f| f.map(|n| n as usize)).collect();
         let mut pvd: Option<fem::vtk::PvdWriter> = None;
-        let topic = format!("/{role}/interface");
-        for v in rec.on(&topic) {
-            let mut s = InterfaceState::none();
-            let step = decode_interface(&topic, v, &mut s, &topology)?;
+        let mut drawn: Option<Vec<[usize; 4]>> = None;
+        for (step, s) in states(rec, role)? {
+            // A mesh as recorded, a rigid sphere drawn at its recorded pose, a plate not at all.
+            let faces = match &drawn {
+                Some(f) => f,
+                None => match drawn_faces(s.geometry, mesh_faces.clone()) {
+                    Some(f) => drawn.insert(f),
+                    None => continue,
+                },
+            };
             let name = format!("{role}-interface-{step:06}.vtu");
-            write_interface_vtu(&out.join(&name), &s, &faces)?;
+            write_drawn_vtu(&out.join(&name), &s, faces)?;
             let pvd = match &mut pvd {
                 Some(p) => p,
                 None => pvd.insert(fem::vtk::PvdWriter::create(out.join(format!("{role}-interface.pvd")))?),

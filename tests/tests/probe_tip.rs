@@ -7,7 +7,8 @@
 //!
 //! It holds the README's figures with margins: the meniscus height on the
 //! tip when it stops (0.05 ns) and at the end, the climb after the stop,
-//! and the plots and ParaView frames the run writes.
+//! and the plots and ParaView frames the run writes. A second test, in the
+//! default suite (five steps), holds `replay export`'s frames of the tip.
 
 use tests::*;
 
@@ -45,4 +46,39 @@ fn capillary_tip_climbs_after_the_stop() {
     }
     let frames = std::fs::read_dir(out.join("vtk")).unwrap().count();
     assert!(frames > 20, "{frames} VTK files");
+}
+
+/// `replay export` draws the rigid tip as the run's own frames do (a
+/// 48 x 25-node latitude-longitude sphere at its recorded pose) and writes
+/// no frames for a plate: five steps of the tip scene, every step recorded.
+#[test]
+fn replay_export_draws_the_tip_where_the_recording_has_it() {
+    let d = scratch("probe-tip-export");
+    let out = d.join("run");
+    let scene = repo().join("scenes/capillary-tip.toml");
+    let o = coupler(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--in-process",
+        "--quiet",
+        "--max-steps",
+        "5",
+        "--record-every",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ex = d.join("export");
+    let rec = out.join("recording.mcap");
+    let o = coupler(&["replay", rec.to_str().unwrap(), "export", "--out", ex.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let frame = ex.join("solid-interface-000005.vtu");
+    let vtu = std::fs::read_to_string(&frame).unwrap_or_else(|e| panic!("{}: {e}", frame.display()));
+    assert!(vtu.contains("NumberOfPoints=\"1200\""), "the drawn sphere's 25 rings of 48 nodes");
+    // The run's own last frame (step 5) draws the same sphere at the same pose.
+    let own = std::fs::read_to_string(out.join("vtk/solid-interface-000005.vtu")).unwrap();
+    let points = |s: &str| s[s.find("<Points>").unwrap()..s.find("</Points>").unwrap()].to_string();
+    assert_eq!(points(&vtu), points(&own), "export and run draw the tip alike");
+    assert!(ex.join("solid-interface.pvd").exists() && ex.join("liquid-interface-000005.vtu").exists());
 }
