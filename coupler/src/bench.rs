@@ -466,6 +466,24 @@ impl Runner {
     }
 }
 
+/// `text` (a scene) with the keys of its `[table]` set to `values` (each
+/// key's line replaced; a key the table lacks is added at its end): the
+/// studies' variants of one scene.
+fn with_table_keys(text: &str, table: &str, values: &[(&str, f64)]) -> anyhow::Result<String> {
+    let header = format!("[{table}]");
+    let start = text.find(&header).with_context(|| format!("the scene has no {header} table"))?;
+    let end = text[start + 1..].find("\n[").map_or(text.len(), |i| start + 2 + i);
+    let mut lines: Vec<String> = text[start..end].lines().map(str::to_string).collect();
+    for (key, value) in values {
+        let line = format!("{key} = {value:e}");
+        match lines.iter_mut().find(|l| l.split('=').next().is_some_and(|k| k.trim() == *key)) {
+            Some(l) => *l = line,
+            None => lines.push(line),
+        }
+    }
+    Ok(format!("{}{}\n{}", &text[..start], lines.join("\n"), &text[end..]))
+}
+
 /// The guard's message when `e` is a step guard stopping the run.
 fn unstable_message(e: &anyhow::Error) -> Option<String> {
     e.chain().find_map(|c| match c.downcast_ref() {
@@ -1033,6 +1051,22 @@ fn stability(runner: &Runner, wanted: &dyn Fn(Kind) -> bool) -> anyhow::Result<(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table_keys_are_replaced_or_added_within_their_table() {
+        let text = "[liquid]\ndensity_kg_per_m3 = 1000.0\n\n[substrate]\ndensity_kg_per_m3 = 8940.0\nmu_s_n_per_m = -8.6\n\n[adhesion]\ncutoff_m = 1.5e-9\n";
+        let out = with_table_keys(text, "substrate", &[("density_kg_per_m3", 1000.5), ("damping_per_s", 3e11)]).unwrap();
+        let plan: toml::Table = out.parse().unwrap();
+        assert_eq!(plan["liquid"]["density_kg_per_m3"].as_float(), Some(1000.0));
+        assert_eq!(plan["substrate"]["density_kg_per_m3"].as_float(), Some(1000.5));
+        assert_eq!(plan["substrate"]["mu_s_n_per_m"].as_float(), Some(-8.6));
+        assert_eq!(plan["substrate"]["damping_per_s"].as_float(), Some(3e11));
+        assert_eq!(plan["adhesion"]["cutoff_m"].as_float(), Some(1.5e-9));
+        // The last table of a file too.
+        let out = with_table_keys(text, "adhesion", &[("cutoff_m", 2e-9)]).unwrap();
+        assert_eq!(out.parse::<toml::Table>().unwrap()["adhesion"]["cutoff_m"].as_float(), Some(2e-9));
+        assert!(with_table_keys(text, "capillarity", &[]).is_err());
+    }
 
     #[test]
     fn contact_radius_difference_is_the_largest_relative_gap() {

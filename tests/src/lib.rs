@@ -312,3 +312,36 @@ impl CsvTable {
         c.parse().unwrap_or_else(|_| panic!("{n} = {c:?} is not a number in {r:?}"))
     }
 }
+
+/// What a `coupler bench <mode> --quick` run wrote: its markdown table and
+/// its CSV file.
+pub struct QuickBench {
+    /// The markdown table (`<stem>.md`).
+    pub md: String,
+    /// The CSV file (`<stem>.csv`).
+    pub csv: CsvTable,
+}
+
+/// Runs `coupler bench <mode> --quick` into a scratch directory and checks
+/// what every study writes: the exit status, `<stem>.md` without a NaN or
+/// an infinity (printed), `<stem>.csv` well formed, and each of `pngs` a PNG.
+pub fn quick_bench(mode: &str, stem: &str, pngs: &[&str]) -> QuickBench {
+    let d = scratch(&format!("bench{}", mode.replace("--", "-")));
+    let o = coupler(&["bench", mode, "--quick", "--out", d.to_str().unwrap()]);
+    assert!(
+        o.status.success(),
+        "coupler bench {mode} --quick failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let read = |f: String| std::fs::read_to_string(d.join(&f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+    let md = read(format!("{stem}.md"));
+    println!("{md}");
+    let lower = md.to_lowercase();
+    assert!(!lower.contains("nan") && !lower.contains("inf"), "{md}");
+    let csv = CsvTable::parse(&format!("{stem}.csv"), &read(format!("{stem}.csv")));
+    for png in pngs {
+        let bytes = std::fs::read(d.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
+        assert!(bytes.starts_with(b"\x89PNG"), "{png} is a PNG");
+    }
+    QuickBench { md, csv }
+}

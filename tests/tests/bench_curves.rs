@@ -16,20 +16,9 @@ use tests::*;
 
 #[test]
 fn quick_mesh_comparison_writes_the_curves_of_both_meshes_against_the_finer() {
-    let d = scratch("bench-meshes");
-    let o = coupler(&["bench", "--meshes", "--quick", "--out", d.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "coupler bench --meshes --quick failed:\n{stderr}");
-    let md = std::fs::read_to_string(d.join("meshes.md")).expect("meshes.md");
-    println!("{md}");
-    for png in ["meshes-radius.png", "meshes-tilt.png"] {
-        let bytes = std::fs::read(d.join(png)).expect(png);
-        assert!(bytes.starts_with(b"\x89PNG"), "{png} is a PNG");
-    }
-    let csv = std::fs::read_to_string(d.join("meshes.csv")).expect("meshes.csv");
-    let table = CsvTable::parse("meshes.csv", &csv);
+    let QuickBench { md, csv: table } = quick_bench("--meshes", "meshes", &["meshes-radius.png", "meshes-tilt.png"]);
     let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
-    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!(rows.len(), 2, "{:?}", rows);
     let (coarse, fine) = (&rows[0], &rows[1]);
     assert_eq!((f(coarse, "mesh"), f(fine, "mesh")), (1.0, 2.0));
     for r in rows {
@@ -43,26 +32,14 @@ fn quick_mesh_comparison_writes_the_curves_of_both_meshes_against_the_finer() {
     let area = f(coarse, "wetted_area_difference_median");
     assert!(area > 0.0 && area < 0.1, "wetted area {area:e}: {coarse:?}");
     assert!(f(coarse, "contact_radius_difference_max").is_finite(), "{coarse:?}");
-    let lower = md.to_lowercase();
-    assert!(!lower.contains("nan") && !lower.contains("inf"), "{md}");
+    assert!(md.contains("| 1 | ok |"), "{md}");
 }
 
 #[test]
 fn quick_angles_wet_less_as_the_target_angle_grows() {
-    let d = scratch("bench-angles");
-    let o = coupler(&["bench", "--angles", "--quick", "--out", d.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "coupler bench --angles --quick failed:\n{stderr}");
-    let md = std::fs::read_to_string(d.join("angles.md")).expect("angles.md");
-    println!("{md}");
-    for png in ["angles-radius.png", "angles-area.png", "angles-tilt.png"] {
-        let bytes = std::fs::read(d.join(png)).expect(png);
-        assert!(bytes.starts_with(b"\x89PNG"), "{png} is a PNG");
-    }
-    let csv = std::fs::read_to_string(d.join("angles.csv")).expect("angles.csv");
-    let table = CsvTable::parse("angles.csv", &csv);
+    let QuickBench { md, csv: table } = quick_bench("--angles", "angles", &["angles-radius.png", "angles-area.png", "angles-tilt.png"]);
     let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
-    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!(rows.len(), 2, "{:?}", rows);
     let (wetting, repelled) = (&rows[0], &rows[1]);
     assert_eq!((f(wetting, "target_angle_deg"), f(repelled, "target_angle_deg")), (50.0, 120.0));
     for r in rows {

@@ -13,20 +13,9 @@ use tests::*;
 
 #[test]
 fn quick_substrate_study_finds_the_ridge_at_the_contact_line_growing_as_the_solid_softens() {
-    let d = scratch("bench-substrates");
-    let o = coupler(&["bench", "--substrates", "--quick", "--out", d.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "coupler bench --substrates --quick failed:\n{stderr}");
-    println!("{}", String::from_utf8_lossy(&o.stdout));
-
-    let csv = std::fs::read_to_string(d.join("substrates.csv")).expect("substrates.csv");
-    let md = std::fs::read_to_string(d.join("substrates.md")).expect("substrates.md");
-    println!("{md}");
-    let png = std::fs::read(d.join("ridge.png")).expect("ridge.png");
-    assert!(png.starts_with(b"\x89PNG"), "ridge.png is a PNG");
-    let table = CsvTable::parse("substrates.csv", &csv);
+    let QuickBench { md, csv: table } = quick_bench("--substrates", "substrates", &["ridge.png"]);
     let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
-    assert_eq!(rows.len(), 2, "copper and the soft solid:\n{csv}");
+    assert_eq!(rows.len(), 2, "copper and the soft solid: {rows:?}");
     for r in rows {
         assert_eq!(r[col("status")], "ok", "{r:?}");
         for n in [
@@ -65,6 +54,4 @@ fn quick_substrate_study_finds_the_ridge_at_the_contact_line_growing_as_the_soli
     assert!(f(soft, "dip_depth_m") > 10e-12, "the soft solid sinks under the drop: {soft:?}");
 
     assert!(md.contains("| copper | 1.2e11 |"), "{md}");
-    let lower = md.to_lowercase();
-    assert!(!lower.contains("nan") && !lower.contains("inf"), "{md}");
 }

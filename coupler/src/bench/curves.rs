@@ -24,7 +24,7 @@
 //! `angles.csv`, `angles.md`, `angles-radius.png`, `angles-area.png` and
 //! `angles-tilt.png`.
 
-use super::{cell, contact_radius_difference, interpolate, num, BenchArgs, Line, Outcome, RunData, Runner, Scheme};
+use super::{cell, contact_radius_difference, interpolate, num, with_table_keys, BenchArgs, Line, Outcome, RunData, Runner, Scheme};
 use anyhow::Context;
 use interface::scene::TimeStep;
 use std::fmt::Write as _;
@@ -172,8 +172,9 @@ fn plot_curves(out: &Path, file: &str, runs: &[Run], column: &str, title: &str, 
     crate::plot::plot_with_legend(&out.join(file), title, "time, ps", ylabel, &series, false, &legend)
 }
 
-/// A column of a run against time, from [`COMPARE_FROM_S`] on.
-fn series(d: &RunData, name: &str) -> anyhow::Result<Vec<[f64; 2]>> {
+/// A column of a run against time, from [`COMPARE_FROM_S`] on (before, the
+/// first ring of faces is joining and the contact measures are near zero).
+pub(super) fn series(d: &RunData, name: &str) -> anyhow::Result<Vec<[f64; 2]>> {
     let t = d.column("time_s")?;
     let v = d.column(name)?;
     Ok(t.into_iter()
@@ -344,14 +345,15 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let src = args.scenes.join("droplet-spreading.toml");
     let text = std::fs::read_to_string(&src).with_context(|| format!("reading {}", src.display()))?;
-    let key = "target_contact_angle_deg = 50.0";
-    if !text.contains(key) {
-        anyhow::bail!("{}: expected `{key}` in [capillarity]", src.display());
-    }
-    let variants: Vec<(String, String)> = angles
+    let variants = angles
         .iter()
-        .map(|a| (format!("{a} deg"), text.replace(key, &format!("target_contact_angle_deg = {a:?}"))))
-        .collect();
+        .map(|&a| {
+            Ok((
+                format!("{a} deg"),
+                with_table_keys(&text, "capillarity", &[("target_contact_angle_deg", a)])?,
+            ))
+        })
+        .collect::<anyhow::Result<Vec<(String, String)>>>()?;
     let runs = run_variants(runner, "angles", &variants, end)?;
     // The most and the least wetting angle that finished.
     let done: Vec<&Run> = runs.iter().filter(|r| r.data.is_some()).collect();

@@ -30,7 +30,8 @@
 //! Writes `substrates.csv`, `substrates.md` and `ridge.png` (ridge height
 //! against shear modulus, log-log, measured and estimated).
 
-use super::{cell, num, BenchArgs, Line, Outcome, Runner, Scheme};
+use super::curves::series;
+use super::{cell, num, with_table_keys, BenchArgs, Line, Outcome, Runner, Scheme};
 use anyhow::Context;
 use interface::scene::{Bodies, Plan, SubstratePlan, TimeStep};
 use std::fmt::Write as _;
@@ -39,10 +40,6 @@ use std::path::{Path, PathBuf};
 /// End time of every case, s (`--quick`: the two ends of the stiffness range only, to 3 ps).
 const END_TIME_S: f64 = 2.0e-11;
 const QUICK_END_TIME_S: f64 = 3.0e-12;
-
-/// The curves are compared from this time on, s (the first ring of faces
-/// joins the line at about 1.6 ps).
-const COMPARE_FROM_S: f64 = 2.0e-12;
 
 /// Copper's Gurtin–Murdoch surface (the default scene's), N/m.
 const COPPER_SURFACE: [f64; 3] = [1.0398, 15.6, -8.6];
@@ -134,22 +131,6 @@ struct Row {
     area_difference: f64,
 }
 
-/// `text` with the keys of its `[substrate]` table set to `values` (each
-/// key's line replaced; a key the table lacks is added at its end).
-fn with_substrate_keys(text: &str, values: &[(&str, f64)]) -> anyhow::Result<String> {
-    let start = text.find("[substrate]").context("the scene has no [substrate] table")?;
-    let end = text[start + 1..].find("\n[").map_or(text.len(), |i| start + 2 + i);
-    let mut table: Vec<String> = text[start..end].lines().map(str::to_string).collect();
-    for (key, value) in values {
-        let line = format!("{key} = {value:e}");
-        match table.iter_mut().find(|l| l.split('=').next().is_some_and(|k| k.trim() == *key)) {
-            Some(l) => *l = line,
-            None => table.push(line),
-        }
-    }
-    Ok(format!("{}{}\n{}", &text[..start], table.join("\n"), &text[end..]))
-}
-
 /// The linear-elastic ridge (module docs), m.
 fn ridge_estimate(plan: &Plan, tilt_deg: f64) -> f64 {
     let Bodies::Wetting {
@@ -177,8 +158,9 @@ pub(super) fn run(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     let mut reference: Option<(Curve, Curve)> = None;
     for (k, case) in cases(args.quick).into_iter().enumerate() {
         let [g, l, m] = case.surface;
-        let scene_text = with_substrate_keys(
+        let scene_text = with_table_keys(
             &text,
+            "substrate",
             &[
                 ("youngs_modulus_pa", case.youngs_modulus_pa),
                 ("density_kg_per_m3", case.density_kg_per_m3),
@@ -230,15 +212,7 @@ pub(super) fn run(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
                 row.ridge_radius_m = last("solid.ridge_radius_m")?;
                 row.dip_depth_m = last("solid.dip_depth_m")?;
                 row.estimate_m = ridge_estimate(&plan, row.tilt_angle_deg);
-                let t = d.column("time_s")?;
-                let area = d.column("liquid.wetted_area_m2")?;
-                // From 2 ps on: before, the first ring of faces is joining and both
-                // measures are near zero.
-                let after = |c: Vec<[f64; 2]>| c.into_iter().filter(|s| s[0] >= COMPARE_FROM_S).collect::<Vec<_>>();
-                let curves = (
-                    after(super::contact_curve(&d)?),
-                    after(t.iter().zip(&area).map(|(t, a)| [*t, *a]).collect()),
-                );
+                let curves = (series(&d, "liquid.contact_radius_m")?, series(&d, "liquid.wetted_area_m2")?);
                 match &reference {
                     None if k == 0 => {
                         (row.curve_difference, row.area_difference) = (0.0, 0.0);
@@ -423,19 +397,6 @@ fn write_files(out: &Path, rows: &[Row], end_s: f64, total_s: f64) -> anyhow::Re
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn substrate_keys_are_replaced_or_added_within_their_table() {
-        let text = "[liquid]\ndensity_kg_per_m3 = 1000.0\n\n[substrate]\ndensity_kg_per_m3 = 8940.0\nmu_s_n_per_m = -8.6\n\n[adhesion]\ncutoff_m = 1.5e-9\n";
-        let out = with_substrate_keys(text, &[("density_kg_per_m3", 1000.5), ("damping_per_s", 3e11)]).unwrap();
-        let plan: toml::Table = out.parse().unwrap();
-        assert_eq!(plan["liquid"]["density_kg_per_m3"].as_float(), Some(1000.0));
-        assert_eq!(plan["substrate"]["density_kg_per_m3"].as_float(), Some(1000.5));
-        assert_eq!(plan["substrate"]["mu_s_n_per_m"].as_float(), Some(-8.6));
-        assert_eq!(plan["substrate"]["damping_per_s"].as_float(), Some(3e11));
-        assert_eq!(plan["adhesion"]["cutoff_m"].as_float(), Some(1.5e-9));
-        assert!(with_substrate_keys("[liquid]\n", &[]).is_err());
-    }
 
     #[test]
     fn the_ridge_estimate_is_the_line_force_on_a_half_space() {
