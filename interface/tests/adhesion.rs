@@ -917,7 +917,7 @@ fn energy_density_closed_form_matches_quadrature() {
         println!("{name}: max |u_closed - u_graded| = {mesh_worst:.2e} of max(|u|, p_max)");
         worst = worst.max(mesh_worst);
     }
-    // Both are the same integral (measured: 2.0e-13, 4.4e-13, 2.3e-13).
+    // Both are the same integral (measured: 7.7e-16, 9.0e-13, 3.0e-14).
     // Bar 1e-11 (round-off; a wrong power or coefficient is off by percents).
     assert!(points > 400 && worst < 1e-11, "closed form off the quadrature by {worst:.2e}");
     // Above a flat patch wider than the cutoff the energy density is the

@@ -33,8 +33,17 @@
 //!   distance of the foot from the edge's line. C = G(|h|) makes the field smooth at
 //!   the foot (needed when the foot is inside or near the triangle: then this is the
 //!   polar-coordinate integral about the foot, Q(rho) being the radial integral of
-//!   psi rho from 0 to rho); when the foot is farther outside than |h|, C = 0 avoids
-//!   the cancellation of large G(|h|) terms as h -> 0. Both give the same integral.
+//!   psi rho from 0 to rho). When the foot is farther outside than |h|, the constant
+//!   C integrates to C times the angle the polygon subtends at the foot, zero, over
+//!   edge terms of size |C| each, so it costs round-off of about |h C| eps: C = 0
+//!   avoids that as h -> 0, but its integrand has poles at t = +-i d, near the
+//!   edge when the foot is near the edge's line, where the closed form below
+//!   cancels and Gauss points are needed. So the trace (the energy density the
+//!   solvers apply) keeps C = G(|h|) wherever its round-off stays well below the
+//!   integrals' tolerance ([`PartnerMesh`] `smooth_from`, |h| >= 0.26 sigma at the
+//!   default 1e-10: all but polygons nearly edge-on to the target), and takes C = 0
+//!   only below that; the full stress, all Gauss points, takes C = 0 whenever the
+//!   foot is farther outside than |h|. Both give the same integral.
 //!
 //! The edge integrands are rational in the position t along the edge, with poles at
 //! t = +-i sqrt(d^2 + h^2) (and +-i d for C = 0): the edges are split at the foot's
@@ -353,6 +362,11 @@ pub struct PartnerMesh {
     /// K = ln(1 / tolerance) / 2 + 5 (error ~ n^4 rho^-2n: the poles of G are
     /// of order 5).
     order_rho: [f64; MAX_GAUSS_ORDER + 1],
+    /// Reduced heights |h| from which a polygon seen from a foot outside it
+    /// still takes the smooth base C = G_c(|h|) (module docs): there the
+    /// base's round-off, a few eps |h G(|h|)| with G ~ h^-10 / 90, stays
+    /// below a hundredth of the tolerance; below it, C = 0.
+    smooth_from: f64,
     faces: Vec<Face>,
     max_radius: f64,
     grid: Option<CellGrid>,
@@ -461,12 +475,15 @@ impl PartnerMesh {
             *r = (k / n as f64).exp();
         }
         order_rho[MAX_GAUSS_ORDER] = 0.0;
+        // 256 eps |h|^-9 / 90 = tol: the base's round-off well below the tolerance.
+        let smooth_from = (90.0 * tol / (256.0 * f64::EPSILON)).powf(-1.0 / 9.0);
         Ok(PartnerMesh {
             law: *law,
             inv_sigma,
             rc,
             g_rc,
             order_rho,
+            smooth_from,
             faces: out,
             max_radius,
             grid,
@@ -759,7 +776,8 @@ impl PartnerMesh {
     /// a planar quad, at most 4 edges; reduced units) through the point `p`
     /// with unit normal `n`.
     fn add_polygon(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3, acc: &mut Tensor) {
-        let Some(f) = self.frame(p, n, edges, x) else {
+        // Its graded edge rules gain nothing from the wider smooth base.
+        let Some(f) = self.frame(p, n, edges, x, false) else {
             return;
         };
         let mut a0 = 0.0;
@@ -779,7 +797,7 @@ impl PartnerMesh {
     /// energy density needs, with A0's edge integrals in closed form
     /// ([`Self::edge_q`]).
     fn polygon_trace(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3) -> f64 {
-        let Some(f) = self.frame(p, n, edges, x) else {
+        let Some(f) = self.frame(p, n, edges, x, true) else {
             return 0.0;
         };
         let mut a0 = 0.0;
@@ -790,8 +808,11 @@ impl PartnerMesh {
     }
 
     /// Where the target `x` stands against one flat polygon (reduced):
-    /// `None` when the polygon lies wholly beyond the cutoff.
-    fn frame(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3) -> Option<Frame> {
+    /// `None` when the polygon lies wholly beyond the cutoff. With
+    /// `wide_smooth` the smooth base is taken from `smooth_from` on too,
+    /// where the closed-form edge integrals of the trace then replace
+    /// Gauss points; else only with the foot within |h| of the polygon.
+    fn frame(&self, p: Vec3, n: Vec3, edges: &[Edge], x: Vec3, wide_smooth: bool) -> Option<Frame> {
         let h = (x - p).dot(&n);
         // Per edge: signed distance of the foot from the edge line (> 0 inside)
         // and the foot's coordinate along the edge.
@@ -830,7 +851,7 @@ impl PartnerMesh {
             h,
             d,
             ta,
-            smooth_base: delta < h.abs(),
+            smooth_base: delta < h.abs() || (wide_smooth && h.abs() >= self.smooth_from),
         })
     }
 
@@ -908,7 +929,9 @@ impl PartnerMesh {
         };
         let mut outside_q = 0.0;
         if g_h != 0.0 && d != 0.0 {
-            let outside = |a: f64, b: f64| if b > a { (b / d).atan() - (a / d).atan() } else { 0.0 };
+            // atan(b / d) - atan(a / d) as one arctangent (a and b on one
+            // side of 0, so d^2 + a b > 0).
+            let outside = |a: f64, b: f64| if b > a { ((b - a) * d).atan2(d * d + a * b) } else { 0.0 };
             // (t0, t1) minus (-tc, tc).
             let w = outside(t0, t1.min(-tc)) + outside(t0.max(tc), t1);
             outside_q = g_h * w / d;
@@ -1005,7 +1028,8 @@ struct Frame {
     d: [f64; 4],
     /// Per edge: the foot's coordinate along the edge, measured from its start.
     ta: [f64; 4],
-    /// C = G_c(|h|) (foot within |h| of the polygon), else C = 0.
+    /// C = G_c(|h|) (foot within |h| of the polygon, or for the trace |h|
+    /// at least `smooth_from`), else C = 0.
     smooth_base: bool,
 }
 
