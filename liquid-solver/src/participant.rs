@@ -56,7 +56,7 @@ use crate::build::LiquidBuild;
 use crate::capillarity::FaceWetting;
 use crate::contact::{measure, meniscus, SurfaceEdges, CAP_FIT_HEIGHT_M};
 use crate::error::LiquidError;
-use crate::rezone::RezoneReport;
+use crate::rezone::{RezoneReport, RezoneSmoothing};
 use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
@@ -238,6 +238,8 @@ pub struct LiquidParticipant {
 pub struct RezonePolicy {
     /// Rezone when the smallest scaled Jacobian falls below this.
     pub below_quality: f64,
+    /// Where a rezone puts the nodes (`liquid.rezone_smoothing`).
+    pub smoothing: RezoneSmoothing,
     /// Rezone only below this (the threshold, or the last result less
     /// [`REZONE_RETRY_DROP`]).
     next_below: f64,
@@ -251,10 +253,11 @@ pub struct RezonePolicy {
 pub const REZONE_RETRY_DROP: f64 = 0.05;
 
 impl RezonePolicy {
-    /// Rezone below `below_quality` (a scaled Jacobian in (0, 1)).
-    pub fn new(below_quality: f64) -> Self {
+    /// Rezone below `below_quality` (a scaled Jacobian in (0, 1)) with `smoothing`.
+    pub fn new(below_quality: f64, smoothing: RezoneSmoothing) -> Self {
         Self {
             below_quality,
+            smoothing,
             next_below: below_quality,
             count: 0,
             energy_change_j: 0.0,
@@ -269,7 +272,7 @@ impl RezonePolicy {
         if q.is_nan() || q >= self.next_below {
             return None;
         }
-        let r = solver.rezone();
+        let r = solver.rezone_with(self.smoothing);
         let reached = if r.accepted { r.quality_after } else { q };
         self.next_below = if reached >= self.below_quality {
             self.below_quality
@@ -348,7 +351,7 @@ impl LiquidParticipant {
             Bodies::FreeLiquid { liquid } | Bodies::Wetting { liquid, .. } => Some(liquid),
             Bodies::LoadedSubstrate { .. } => None,
         };
-        p.rezone = liquid.and_then(|l| l.rezone_below_quality).map(RezonePolicy::new);
+        p.rezone = liquid.and_then(|l| l.rezone_below_quality.map(|q| RezonePolicy::new(q, l.rezone_smoothing)));
         // A rigid plate (and a sphere with its support plate) is known
         // before the first step: its wetting and energy ledger hold from
         // step 0 on.

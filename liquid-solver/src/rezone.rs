@@ -29,7 +29,28 @@
 //!   line stays where the flow put it.
 //!
 //! An undeformed mesh is its own harmonic extension (`u = 0`), so a rezone
-//! moves what the flow has sheared and leaves the rest. A rezone that would
+//! moves what the flow has sheared and leaves the rest.
+//!
+//! With [`RezoneSmoothing::Positions`] (`liquid.rezone_smoothing =
+//! "positions"`) the sweeps solve `Σ_b (x_b - x_a) = 0` instead: Laplacian
+//! smoothing of the current positions, under the same motions. The two
+//! differ by the reference offset `X_a - mean_b X_b` that the first keeps at
+//! every node: the sphere's layout (its radial layers, its curved shells),
+//! which a drop flattened onto a solid no longer fits. Without it the
+//! spreading drop's mesh stays fair for longer (README *Rezoning the liquid
+//! mesh*); the price is that an undeformed mesh moves too, so a rezone is
+//! only worth it once the flow has sheared the mesh (the policy's threshold).
+//!
+//! What limits both is the contact line. It runs along the surface faces'
+//! edges, so where it crosses the cube-sphere's grid at 45 degrees (the four
+//! diagonals of the bottom block) it is a staircase: a face at each step has
+//! three of its nodes on the line, which the flow rounds towards a straight
+//! angle. On the default spreading drop the worst elements lie on those
+//! diagonals, just above the line with one held node after a rezone by
+//! positions, on the wetted base behind the line without one. The held
+//! nodes keep them as they are (letting the line's nodes slide along the
+//! line inverts the step faces at once), so a mesh whose surface rings
+//! follow the contact line, or a remesh, is what would lift the limit. A rezone that would
 //! not raise the smallest scaled Jacobian, or that would leave an element
 //! inverted, is refused and changes nothing; so is one where no node is
 //! held (a drop that touches nothing: nothing fixes the mesh in place).
@@ -55,6 +76,7 @@ use crate::element;
 use crate::solver::{LiquidSolver, MassMetric};
 use crate::Vec3;
 use fem::hex8;
+pub use interface::scene::RezoneSmoothing;
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -66,6 +88,11 @@ pub const SLIDING_WETTED_FRACTION: f64 = 0.99;
 /// mean (about 2.6 degrees): flat to where the shift along the face leaves the
 /// surface by less than a thousandth of the shift times its faces' tilt.
 pub const SLIDING_FLATNESS_COS: f64 = 0.999;
+
+/// Smoothing by positions restores the enclosed volume on the free
+/// surface's nodes whose faces are all at most this wetted (0.01: about 1 nm
+/// from the solid; [`LiquidSolver::rezone_with`]).
+pub const VOLUME_FIX_WETTED_FRACTION: f64 = 0.01;
 
 /// The sweeps stop when no node moves by more than this fraction of the
 /// shortest edge of the reference mesh.
@@ -117,9 +144,15 @@ enum Motion {
 }
 
 impl LiquidSolver {
-    /// Rezones the mesh (module docs) and reports what it did. A refused
+    /// Rezones the mesh with the default smoothing (the harmonic extension
+    /// of the displacement, module docs) and reports what it did. A refused
     /// rezone leaves the state as it was.
     pub fn rezone(&mut self) -> RezoneReport {
+        self.rezone_with(RezoneSmoothing::Displacement)
+    }
+
+    /// [`Self::rezone`] with the nodes placed by `smoothing` (module docs).
+    pub fn rezone_with(&mut self, smoothing: RezoneSmoothing) -> RezoneReport {
         let quality_before = self.min_scaled_jacobian();
         let motion = self.rezone_motions();
         if !motion.contains(&Motion::Held) {
@@ -131,7 +164,7 @@ impl LiquidSolver {
                 ..Default::default()
             };
         }
-        let (new_x, sweeps) = self.harmonic_positions(&motion);
+        let (new_x, sweeps) = self.smoothed_positions(&motion, smoothing);
         let old_x = &self.state.positions_m;
         let elements = &self.model.mesh.elements;
         let quality_after = elements
@@ -210,12 +243,13 @@ impl LiquidSolver {
         motion
     }
 
-    /// The reference mesh displaced by the harmonic extension of the held
-    /// nodes' displacement, and the sweeps taken (module docs). Surface
+    /// The new positions by `smoothing` and the sweeps taken (module docs):
+    /// the reference mesh displaced by the harmonic extension of the held
+    /// nodes' displacement, or the current positions smoothed. Surface
     /// nodes average over their surface neighbours (the surface's own
     /// Laplacian), within their tangent plane; those of the free surface
     /// are then put back onto the old surface, and the interior follows.
-    fn harmonic_positions(&self, motion: &[Motion]) -> (Vec<Vec3>, usize) {
+    fn smoothed_positions(&self, motion: &[Motion], smoothing: RezoneSmoothing) -> (Vec<Vec3>, usize) {
         let mesh = &self.model.mesh;
         let (xr, x) = (&mesh.nodes, &self.state.positions_m);
         let n = x.len();
@@ -255,8 +289,13 @@ impl LiquidSolver {
                     if nb.is_empty() {
                         continue;
                     }
-                    let mean_u = nb.iter().map(|&b| y[b] - xr[b]).sum::<Vec3>() / nb.len() as f64;
-                    let target = xr[a] + mean_u;
+                    let target = match smoothing {
+                        RezoneSmoothing::Displacement => {
+                            let mean_u = nb.iter().map(|&b| y[b] - xr[b]).sum::<Vec3>() / nb.len() as f64;
+                            xr[a] + mean_u
+                        }
+                        RezoneSmoothing::Positions => nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64,
+                    };
                     let new = match plane {
                         Some(nrm) => {
                             let d = target - x[a];
@@ -282,9 +321,54 @@ impl LiquidSolver {
                     y[a] = surface.closest(y[a]);
                 }
             }
+            if smoothing == RezoneSmoothing::Positions {
+                self.restore_enclosed_volume(&mut y, motion);
+            }
             sweeps += sweep(&mut y, true);
         }
         (y, sweeps)
+    }
+
+    /// Moves the free surface's nodes (`Motion::Surface`, away from the
+    /// solid: [`VOLUME_FIX_WETTED_FRACTION`]) along their area-weighted normals, all by one factor, until the surface at `y`
+    /// encloses the volume it did before the rezone (three Newton steps, the
+    /// volume being quadratic in the shift: to about 1e-9). Smoothing by
+    /// positions slides those nodes farther than the displacement's
+    /// extension does, and putting them back onto the old facets cuts
+    /// the curved surface's volume by up to 1.3e-2 on the spreading drop; the
+    /// mass is held, so the liquid would take it back by compression.
+    fn restore_enclosed_volume(&self, y: &mut [Vec3], motion: &[Motion]) {
+        let faces = &self.model.faces;
+        let target = fem::surface::enclosed_volume(&self.state.positions_m, faces);
+        // Only where the solid is far: near it a shift of the faces' gaps
+        // moves their wetted fraction, and so the contact line.
+        let mut dry = vec![true; y.len()];
+        for (f, w) in faces.iter().zip(&self.loads.wetting) {
+            if w.w > VOLUME_FIX_WETTED_FRACTION {
+                for &a in &f.nodes {
+                    dry[a] = false;
+                }
+            }
+        }
+        for _ in 0..3 {
+            let mut normal = vec![Vec3::zeros(); y.len()];
+            for f in faces {
+                let q = f.nodes.map(|a| y[a]);
+                let area = (q[2] - q[0]).cross(&(q[3] - q[1])) * 0.5;
+                for &a in &f.nodes {
+                    normal[a] += area * 0.25;
+                }
+            }
+            let free = |a: usize| matches!(motion[a], Motion::Surface(_)) && dry[a];
+            let gain: f64 = (0..y.len()).filter(|&a| free(a)).map(|a| normal[a].norm_squared()).sum();
+            if gain <= 0.0 {
+                return;
+            }
+            let s = (target - fem::surface::enclosed_volume(y, faces)) / gain;
+            for a in (0..y.len()).filter(|&a| free(a)) {
+                y[a] += normal[a] * s;
+            }
+        }
     }
 
     /// The element containing `p` at positions `x` and its reference point,

@@ -1,10 +1,12 @@
 //! The rezone (`liquid_solver::rezone`): an undeformed mesh stays as it is;
 //! a sheared interior goes back to the harmonic mesh with its mass and
 //! linear momentum kept exactly and a linear velocity field carried over;
-//! a checkpoint taken before a rezone restores the old masses.
+//! a checkpoint taken before a rezone restores the old masses; smoothing
+//! by positions does not depend on the reference mesh.
 
 use fem::generators::cube_sphere;
 use liquid_solver::capillarity::FaceWetting;
+use liquid_solver::rezone::RezoneSmoothing;
 use liquid_solver::{LiquidConfig, LiquidSolver, Vec3};
 
 const R: f64 = 5e-9;
@@ -13,7 +15,12 @@ const R: f64 = 5e-9;
 /// wetted, so the cap's nodes hold the mesh in place: they are wetted but
 /// not flat, so they neither slide on a base nor move along the free surface.
 fn drop_with_wetted_cap() -> LiquidSolver {
-    let mut s = LiquidSolver::new(cube_sphere(R, 6, 3), LiquidConfig::water()).unwrap();
+    wetted_cap_on(cube_sphere(R, 6, 3))
+}
+
+/// [`drop_with_wetted_cap`] on the reference mesh `mesh`.
+fn wetted_cap_on(mesh: fem::HexMesh) -> LiquidSolver {
+    let mut s = LiquidSolver::new(mesh, LiquidConfig::water()).unwrap();
     let x = s.positions().to_vec();
     let wetting: Vec<FaceWetting> = s
         .surface_faces()
@@ -127,4 +134,64 @@ fn a_checkpoint_before_a_rezone_restores_the_old_masses() {
     wrong.metric = other.checkpoint().metric;
     let err = s.restore(wrong).unwrap_err().to_string();
     assert!(err.contains("checkpoint nodal masses"), "{err}");
+}
+
+/// Smoothing by positions places the nodes from the current mesh alone: two
+/// drops with the same current positions over different reference meshes
+/// rezone to the same mesh, where the harmonic extension of the
+/// displacement takes each back to its own reference.
+#[test]
+fn smoothing_by_positions_forgets_the_reference_mesh() {
+    let plain = cube_sphere(R, 6, 3);
+    let surface = on_surface(&drop_with_wetted_cap());
+    // The second reference: the interior moved by up to 0.05 R (a valid mesh).
+    let mut moved = plain.clone();
+    for (a, x) in moved.nodes.iter_mut().enumerate() {
+        if !surface[a] {
+            x.y += 0.13 * x.z * (1.0 - x.norm_squared() / (R * R));
+        }
+    }
+    // Both start from the first mesh sheared (x += 1.2 z (1 - r^2/R^2)).
+    let sheared: Vec<Vec3> = plain
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(a, x)| {
+            if surface[a] {
+                *x
+            } else {
+                x + Vec3::new(1.2 * x.z * (1.0 - x.norm_squared() / (R * R)), 0.0, 0.0)
+            }
+        })
+        .collect();
+    let rezoned = |reference: &fem::HexMesh, smoothing: RezoneSmoothing| {
+        let mut s = wetted_cap_on(reference.clone());
+        let mut st = s.checkpoint();
+        st.positions_m = sheared.clone();
+        s.restore(st).unwrap();
+        let before = s.min_scaled_jacobian();
+        let r = s.rezone_with(smoothing);
+        assert!(r.accepted && r.quality_after > before + 0.2, "{smoothing:?}: {before} -> {r:?}");
+        s.positions().to_vec()
+    };
+    let apart = |a: &[Vec3], b: &[Vec3]| a.iter().zip(b).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
+    let shortest = 0.1 * R / 6.0;
+    let by_positions = apart(
+        &rezoned(&plain, RezoneSmoothing::Positions),
+        &rezoned(&moved, RezoneSmoothing::Positions),
+    );
+    let by_displacement = apart(
+        &rezoned(&plain, RezoneSmoothing::Displacement),
+        &rezoned(&moved, RezoneSmoothing::Displacement),
+    );
+    let offset = apart(&plain.nodes, &moved.nodes);
+    eprintln!("positions {by_positions:e} m, displacement {by_displacement:e} m, references {offset:e} m apart");
+    assert!(
+        by_positions < 1e-2 * shortest,
+        "smoothing by positions depends on the reference: {by_positions:e} m"
+    );
+    assert!(
+        by_displacement > 0.5 * offset,
+        "the displacement's extension keeps its reference: {by_displacement:e} m"
+    );
 }

@@ -11,44 +11,45 @@
 
 use tests::*;
 
-#[test]
-fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
-    let d = scratch("rezone");
+/// The default spreading scene with `extra` added to its `[liquid]`, written into `d`.
+fn rezoned_scene(d: &std::path::Path, name: &str, extra: &str) -> std::path::PathBuf {
     let text = std::fs::read_to_string(repo().join("scenes/droplet-spreading.toml")).unwrap();
     let key = "bulk_modulus_pa = 2.2e9";
     assert!(text.contains(key), "the scene's liquid changed");
-    let scene = d.join("spreading-rezoned.toml");
-    std::fs::write(&scene, text.replace(key, &format!("{key}\nrezone_below_quality = 0.7"))).unwrap();
-    let run = |out: &str, extra: &[&str]| {
-        let out = d.join(out);
-        let mut args = vec![
-            "run",
-            scene.to_str().unwrap(),
-            "--quiet",
-            "--max-steps",
-            "180",
-            "--record-every",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = coupler(&args);
-        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
-        (out, String::from_utf8_lossy(&o.stdout).into_owned())
-    };
-    let (ipc, _) = run("ipc", &["--run-id", &run_id("rezone")]);
-    let (mem, printed) = run("mem", &["--in-process"]);
-    assert!(
-        printed.contains("liquid mesh: smallest scaled Jacobian") && printed.contains(" rezones ("),
-        "{printed}"
-    );
-    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "rezoned spreading");
+    let scene = d.join(name);
+    std::fs::write(&scene, text.replace(key, &format!("{key}\n{extra}"))).unwrap();
+    scene
+}
 
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
+/// Runs `scene` for 180 steps, every step recorded, into `d/out`; the
+/// output directory and what it printed.
+fn run_180(d: &std::path::Path, scene: &std::path::Path, out: &str, extra: &[&str]) -> (std::path::PathBuf, String) {
+    let out = d.join(out);
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--quiet",
+        "--max-steps",
+        "180",
+        "--record-every",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = coupler(&args);
+    assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+    (out, String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
+/// The first rezone of the run in `out` raises the quality by more than
+/// `rise` from just below 0.7, and moves the volume and the wetted area by
+/// less than `volume` and `area` (relative, against the step before).
+fn first_rezone_keeps_the_drop(out: &std::path::Path, rise: f64, volume: f64, area: f64) {
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let rezones = summary["liquid_mesh"]["rezones"].as_u64().expect("liquid_mesh.rezones");
     assert!(rezones >= 1, "{summary}");
-    let (h, rows) = observables_csv(&mem);
+    let (h, rows) = observables_csv(out);
     let c = |n: &str| column(&h, n);
     let first = rows
         .iter()
@@ -58,20 +59,21 @@ fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
     let q = c("liquid.min_scaled_jacobian");
     // The rezone follows the step after the last one recorded above 0.7.
     assert!(
-        before[q] < 0.71 && after[q] > before[q] + 0.02,
+        before[q] < 0.71 && after[q] > before[q] + rise,
         "quality {} -> {}",
         before[q],
         after[q]
     );
     let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
-    assert!(rel("liquid.volume_m3") < 3e-3, "volume moved by {:e}", rel("liquid.volume_m3"));
+    assert!(rel("liquid.volume_m3") < volume, "volume moved by {:e}", rel("liquid.volume_m3"));
     assert!(
-        rel("liquid.wetted_area_m2") < 3e-2,
+        rel("liquid.wetted_area_m2") < area,
         "wetted area moved by {:e}",
         rel("liquid.wetted_area_m2")
     );
     eprintln!(
-        "first rezone at {:.2} ps: quality {:.3} -> {:.3}, volume {:.1e}, wetted area {:.1e}, {} rezones",
+        "{}: first rezone at {:.2} ps: quality {:.3} -> {:.3}, volume {:.1e}, wetted area {:.1e}, {} rezones",
+        out.display(),
         after[c("time_s")] * 1e12,
         before[q],
         after[q],
@@ -79,4 +81,35 @@ fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
         rel("liquid.wetted_area_m2"),
         rezones
     );
+}
+
+#[test]
+fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
+    let d = scratch("rezone");
+    let scene = rezoned_scene(&d, "spreading-rezoned.toml", "rezone_below_quality = 0.7");
+    let (ipc, _) = run_180(&d, &scene, "ipc", &["--run-id", &run_id("rezone")]);
+    let (mem, printed) = run_180(&d, &scene, "mem", &["--in-process"]);
+    assert!(
+        printed.contains("liquid mesh: smallest scaled Jacobian") && printed.contains(" rezones ("),
+        "{printed}"
+    );
+    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "rezoned spreading");
+    first_rezone_keeps_the_drop(&mem, 0.02, 3e-3, 3e-2);
+}
+
+/// `liquid.rezone_smoothing = "positions"` through the same path. Its first
+/// rezone (8.9 ps) raises the quality less, 0.700 to 0.717 (measured), and
+/// moves the wetted area more (4.6e-2, bar 6e-2: the free surface's nodes
+/// slide farther along it near the line); the enclosed volume is restored,
+/// so it moves by less than 3e-3 (measured 9.4e-5; 4.9e-3 without it).
+#[test]
+fn spreading_rezoned_by_positions_keeps_the_drop() {
+    let d = scratch("rezone-positions");
+    let scene = rezoned_scene(
+        &d,
+        "spreading-positions.toml",
+        "rezone_below_quality = 0.7\nrezone_smoothing = \"positions\"",
+    );
+    let (mem, _) = run_180(&d, &scene, "mem", &["--in-process"]);
+    first_rezone_keeps_the_drop(&mem, 0.01, 3e-3, 6e-2);
 }

@@ -82,6 +82,23 @@ impl Default for OutputKeys {
     }
 }
 
+/// Where a rezone puts the liquid's movable nodes (`liquid.rezone_smoothing`;
+/// `liquid_solver::rezone`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum RezoneSmoothing {
+    /// The reference mesh displaced by the harmonic extension of the held
+    /// nodes' displacement: each node at its reference offset from the mean
+    /// of its neighbours, so an undeformed mesh does not move (the default).
+    #[default]
+    Displacement,
+    /// Laplacian smoothing of the current positions: each node at the mean
+    /// of its neighbours, whatever the reference mesh. It forgets the
+    /// sphere's layout that a flattened drop no longer fits, and keeps the
+    /// spreading drop's mesh fair for longer (README *Rezoning the liquid mesh*).
+    Positions,
+}
+
 /// Droplet mesh resolution presets (seed §4(b)).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -106,6 +123,7 @@ pub(crate) struct LiquidKeys {
     #[serde(default)]
     pub initial_velocity_m_per_s: [f64; 3],
     pub rezone_below_quality: Option<f64>,
+    pub rezone_smoothing: Option<RezoneSmoothing>,
 }
 
 /// `liquid.shape = "sphere"`.

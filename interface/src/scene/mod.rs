@@ -29,7 +29,7 @@ pub use check::{fmt_num, limits};
 pub use error::SceneError;
 pub use plan::{
     preset_divisions, AdhesionPlan, Bodies, ElasticPlan, Frames, LiquidBody, LiquidMaterial, LiquidPlan, LoadPlan, MeshPreset, Output,
-    Plan, RigidSpherePlan, SubstratePlan, SurfaceStress, Wetting, MAX_MESH_FILE_BYTES,
+    Plan, RezoneSmoothing, RigidSpherePlan, SubstratePlan, SurfaceStress, Wetting, MAX_MESH_FILE_BYTES,
 };
 
 use serde::{Deserialize, Serialize};
@@ -515,6 +515,25 @@ end_time_s = 1e-10
         let msg = parse(&free).unwrap_err().to_string();
         assert!(
             msg.contains("liquid.rezone_below_quality") && msg.contains("nothing to wet"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn rezone_smoothing_is_a_named_choice_that_needs_the_threshold() {
+        let with = |extra: &str| spreading().replace("bulk_modulus_pa = 2.2e9", &format!("bulk_modulus_pa = 2.2e9\n{extra}"));
+        let smoothing = |text: &str| parse(text).unwrap().liquid().unwrap().rezone_smoothing;
+        assert_eq!(smoothing(&spreading()), RezoneSmoothing::Displacement);
+        assert_eq!(smoothing(&with("rezone_below_quality = 0.5")), RezoneSmoothing::Displacement);
+        let both = |s: &str| with(&format!("rezone_below_quality = 0.5\nrezone_smoothing = \"{s}\""));
+        assert_eq!(smoothing(&both("positions")), RezoneSmoothing::Positions);
+        assert_eq!(smoothing(&both("displacement")), RezoneSmoothing::Displacement);
+        // A misspelt choice names the key's choices; one without a threshold is refused by name.
+        let msg = parse(&both("laplace")).unwrap_err().to_string();
+        assert!(msg.contains("rezone_smoothing") && msg.contains("positions"), "{msg}");
+        let msg = parse(&with("rezone_smoothing = \"positions\"")).unwrap_err().to_string();
+        assert!(
+            msg.contains("liquid.rezone_smoothing") && msg.contains("liquid.rezone_below_quality"),
             "{msg}"
         );
     }

@@ -10,7 +10,7 @@ use crate::exchange::Role;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-pub use super::file::MeshPreset;
+pub use super::file::{MeshPreset, RezoneSmoothing};
 
 /// A validated scene. Build it with [`Plan::from_file`] (or
 /// [`Plan::from_toml_str`]); see the module docs of [`crate::scene`].
@@ -82,6 +82,8 @@ pub struct LiquidPlan {
     /// Rezone the mesh when its smallest scaled Jacobian falls below this
     /// (`liquid.rezone_below_quality`, in [`REZONE_QUALITY`]); None: never.
     pub rezone_below_quality: Option<f64>,
+    /// Where a rezone puts the nodes (`liquid.rezone_smoothing`).
+    pub rezone_smoothing: RezoneSmoothing,
 }
 
 /// The range of `liquid.rezone_below_quality`: a fresh cube-sphere drop
@@ -779,6 +781,15 @@ fn liquid(origin: &str, base_dir: &Path, mut table: toml::Table, gamma_gl: f64) 
                 )
             })
             .transpose()?,
+        rezone_smoothing: match (common.rezone_smoothing, common.rezone_below_quality) {
+            (Some(_), None) => {
+                return Err(not_applicable(
+                    "liquid.rezone_smoothing",
+                    "liquid.rezone_below_quality is not set, so the mesh is never rezoned: set it (e.g. 0.5) or drop this key",
+                ))
+            }
+            (s, _) => s.unwrap_or_default(),
+        },
     })
 }
 
