@@ -80,6 +80,16 @@ pub fn coupler(args: &[&str]) -> Output {
         .expect("run coupler")
 }
 
+/// `coupler run SCENE --quiet --out OUT` with `extra` flags, which must
+/// succeed (the failure shows its stderr); what it printed.
+pub fn run_scene(scene: &Path, out: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["run", scene.to_str().unwrap(), "--quiet", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = coupler(&args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 /// Starts `coupler` with `args` in the background (stdout null, stderr piped).
 pub fn spawn_coupler(args: &[&str]) -> Child {
     Command::new(bin("coupler"))

@@ -19,19 +19,8 @@ use tests::*;
 fn the_micrometre_drop_spreads_by_the_inertial_capillary_law() {
     let d = scratch("large-droplet");
     let out = d.join("run");
-    let o = coupler(&[
-        "run",
-        "scenes/large-droplet.toml",
-        "--in-process",
-        "--quiet",
-        "--end-time",
-        "2e-7",
-        "--record-every",
-        "10",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene = repo().join("scenes/large-droplet.toml");
+    run_scene(&scene, &out, &["--in-process", "--end-time", "2e-7", "--record-every", "10"]);
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let w = &summary["wetting"];
     let n = w["early_exponent"].as_f64().unwrap_or_else(|| panic!("no early law: {w}"));

@@ -18,15 +18,7 @@ fn capillary_tip_climbs_after_the_stop() {
     let d = scratch("probe-tip-full");
     let out = d.join("run");
     let scene = repo().join("scenes/capillary-tip.toml");
-    let o = coupler(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--in-process",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_scene(&scene, &out, &["--in-process"]);
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let tip = &s["tip"];
     let f = |k: &str| tip[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {tip}"));
@@ -56,19 +48,7 @@ fn replay_export_draws_the_tip_where_the_recording_has_it() {
     let d = scratch("probe-tip-export");
     let out = d.join("run");
     let scene = repo().join("scenes/capillary-tip.toml");
-    let o = coupler(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--in-process",
-        "--quiet",
-        "--max-steps",
-        "5",
-        "--record-every",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_scene(&scene, &out, &["--in-process", "--max-steps", "5", "--record-every", "1"]);
     let ex = d.join("export");
     let rec = out.join("recording.mcap");
     let o = coupler(&["replay", rec.to_str().unwrap(), "export", "--out", ex.to_str().unwrap()]);

@@ -25,21 +25,9 @@ fn rezoned_scene(d: &std::path::Path, name: &str, extra: &str) -> std::path::Pat
 /// output directory and what it printed.
 fn run_180(d: &std::path::Path, scene: &std::path::Path, out: &str, extra: &[&str]) -> (std::path::PathBuf, String) {
     let out = d.join(out);
-    let mut args = vec![
-        "run",
-        scene.to_str().unwrap(),
-        "--quiet",
-        "--max-steps",
-        "180",
-        "--record-every",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let o = coupler(&args);
-    assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
-    (out, String::from_utf8_lossy(&o.stdout).into_owned())
+    let args = [&["--max-steps", "180", "--record-every", "1"], extra].concat();
+    let printed = run_scene(scene, &out, &args);
+    (out, printed)
 }
 
 /// The first rezone of the run in `out` raises the quality by more than

@@ -22,19 +22,7 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
     let scene = repo().join("scenes/droplet-spreading.toml");
     let text = std::fs::read_to_string(&scene).unwrap();
     assert!(text.contains("dt_s = \"auto\""), "the scene's time step changed");
-    let o = coupler(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--in-process",
-        "--quiet",
-        "--max-steps",
-        "140",
-        "--record-every",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_scene(&scene, &out, &["--in-process", "--max-steps", "140", "--record-every", "1"]);
     let (h, rows) = observables_csv(&out);
     let c = |n: &str| column(&h, n);
     let mut worst: f64 = 0.0;
