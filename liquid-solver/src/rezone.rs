@@ -29,7 +29,10 @@
 //!   line stays where the flow put it.
 //!
 //! An undeformed mesh is its own harmonic extension (`u = 0`), so a rezone
-//! moves what the flow has sheared and leaves the rest.
+//! moves what the flow has sheared and leaves the rest. A rezone that would
+//! not raise the smallest scaled Jacobian, or that would leave an element
+//! inverted, is refused and changes nothing; so is one where no node is
+//! held (a drop that touches nothing: nothing fixes the mesh in place).
 //!
 //! With [`RezoneSmoothing::Positions`] (`liquid.rezone_smoothing =
 //! "positions"`) the sweeps solve `Σ_b (x_b - x_a) = 0` instead: Laplacian
@@ -50,10 +53,7 @@
 //! positions, on the wetted base behind the line without one. The held
 //! nodes keep them as they are (letting the line's nodes slide along the
 //! line inverts the step faces at once), so a mesh whose surface rings
-//! follow the contact line, or a remesh, is what would lift the limit. A rezone that would
-//! not raise the smallest scaled Jacobian, or that would leave an element
-//! inverted, is refused and changes nothing; so is one where no node is
-//! held (a drop that touches nothing: nothing fixes the mesh in place).
+//! follow the contact line, or a remesh, is what would lift the limit.
 //!
 //! ## What is remapped (first order in the node shift)
 //! * The velocity of a moved node: the old trilinear field at its new
@@ -330,13 +330,15 @@ impl LiquidSolver {
     }
 
     /// Moves the free surface's nodes (`Motion::Surface`, away from the
-    /// solid: [`VOLUME_FIX_WETTED_FRACTION`]) along their area-weighted normals, all by one factor, until the surface at `y`
-    /// encloses the volume it did before the rezone (three Newton steps, the
-    /// volume being quadratic in the shift: to about 1e-9). Smoothing by
-    /// positions slides those nodes farther than the displacement's
-    /// extension does, and putting them back onto the old facets cuts
-    /// the curved surface's volume by up to 1.3e-2 on the spreading drop; the
-    /// mass is held, so the liquid would take it back by compression.
+    /// solid: [`VOLUME_FIX_WETTED_FRACTION`]) along their area-weighted
+    /// normals, all by one factor, until the surface at `y` encloses the
+    /// volume it did before the rezone (three linearised steps; the unit
+    /// test `smoothing_by_positions_forgets_the_reference_mesh`: 1.2e-10,
+    /// bar 1e-9). Smoothing by positions slides those nodes farther than the
+    /// displacement's extension does, and putting them back onto the old
+    /// facets cut the curved surface's volume by up to 1.3e-2 at a rezone
+    /// of the spreading drop; the mass is held, so the liquid would take it
+    /// back by compression.
     fn restore_enclosed_volume(&self, y: &mut [Vec3], motion: &[Motion]) {
         let faces = &self.model.faces;
         let target = fem::surface::enclosed_volume(&self.state.positions_m, faces);

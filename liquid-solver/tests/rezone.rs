@@ -5,6 +5,7 @@
 //! by positions does not depend on the reference mesh.
 
 use fem::generators::cube_sphere;
+use fem::surface::enclosed_volume;
 use liquid_solver::capillarity::FaceWetting;
 use liquid_solver::rezone::RezoneSmoothing;
 use liquid_solver::{LiquidConfig, LiquidSolver, Vec3};
@@ -169,9 +170,17 @@ fn smoothing_by_positions_forgets_the_reference_mesh() {
         let mut st = s.checkpoint();
         st.positions_m = sheared.clone();
         s.restore(st).unwrap();
-        let before = s.min_scaled_jacobian();
+        let (before, volume) = (s.min_scaled_jacobian(), enclosed_volume(s.positions(), s.surface_faces()));
         let r = s.rezone_with(smoothing);
         assert!(r.accepted && r.quality_after > before + 0.2, "{smoothing:?}: {before} -> {r:?}");
+        // The free surface slid over its old facets; smoothing by positions
+        // gives the volume that cut back (measured 1.2e-10; 8.6e-3 without
+        // it). The displacement's extension leaves this surface where it is.
+        let moved = (enclosed_volume(s.positions(), s.surface_faces()) / volume - 1.0).abs();
+        eprintln!("{smoothing:?}: enclosed volume moved by {moved:e}");
+        if smoothing == RezoneSmoothing::Positions {
+            assert!(moved < 1e-9, "the enclosed volume moved by {moved:e}");
+        }
         s.positions().to_vec()
     };
     let apart = |a: &[Vec3], b: &[Vec3]| a.iter().zip(b).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
