@@ -44,7 +44,21 @@
 //! mesh*); the price is that an undeformed mesh moves too, so a rezone is
 //! only worth it once the flow has sheared the mesh (the policy's threshold).
 //!
-//! What limits both is the contact line. It runs along the surface faces'
+//! Plain Laplacian smoothing contracts the mesh at its irregular nodes: a
+//! corner of the cube-sphere's inner cube has four edge neighbours, three of
+//! them inside the cube, so each sweep pulls it inwards, and on the
+//! spreading drop the elements there (the inner cube's top corners and the
+//! first shell layer above them) became the thinnest of the mesh, 0.056 nm
+//! across by 120 ps, and set the liquid's substep (1.2 fs). With
+//! [`RezoneSmoothing::Affine`] (`"affine"`) the interior nodes solve
+//! `x_a = mean_b x_b + F_a (X_a - mean_b X_b)` instead: the reference offset
+//! mapped by `F_a`, the least-squares deformation gradient of the node's
+//! edges at the rezone (exact for an affine deformation, so an affinely
+//! deformed mesh stays where it is). The surface is smoothed as by
+//! positions, the volume restored alike. An undeformed interior (`F = I`)
+//! does not move.
+//!
+//! What limits all three is the contact line. It runs along the surface faces'
 //! edges, so where it crosses the cube-sphere's grid at 45 degrees (the four
 //! diagonals of the bottom block) it is a staircase: a face at each step has
 //! three of its nodes on the line, which the flow rounds towards a straight
@@ -276,6 +290,15 @@ impl LiquidSolver {
             nb.dedup();
         }
         let tolerance = SWEEP_TOLERANCE * shortest;
+        let offset: Vec<Vec3> = match smoothing {
+            RezoneSmoothing::Affine => (0..n)
+                .map(|a| match motion[a] {
+                    Motion::Free => deformed_offset(a, &volume_nb[a], xr, x),
+                    _ => Vec3::zeros(),
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
         let sweep = |y: &mut Vec<Vec3>, interior_only: bool| -> usize {
             for k in 1..=MAX_SWEEPS {
                 let mut change: f64 = 0.0;
@@ -295,6 +318,7 @@ impl LiquidSolver {
                             xr[a] + mean_u
                         }
                         RezoneSmoothing::Positions => nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64,
+                        RezoneSmoothing::Affine => nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64 + offset[a],
                     };
                     let new = match plane {
                         Some(nrm) => {
@@ -321,7 +345,7 @@ impl LiquidSolver {
                     y[a] = surface.closest(y[a]);
                 }
             }
-            if smoothing == RezoneSmoothing::Positions {
+            if smoothing != RezoneSmoothing::Displacement {
                 self.restore_enclosed_volume(&mut y, motion);
             }
             sweeps += sweep(&mut y, true);
@@ -511,6 +535,30 @@ impl OldSurface {
     }
 }
 
+/// The reference offset of node `a` from the mean of its neighbours `nb`,
+/// `X_a - mean_b X_b`, mapped by the least-squares deformation gradient of
+/// its edges from the reference `xr` to the current `x`: `F = (Σ_b dx_b
+/// dX_b^T) (Σ_b dX_b dX_b^T)^-1` over `dX_b = X_b - X_a`, `dx_b = x_b - x_a`
+/// (exact for an affine deformation). Zero where the edges do not span
+/// space.
+fn deformed_offset(a: usize, nb: &[usize], xr: &[Vec3], x: &[Vec3]) -> Vec3 {
+    if nb.is_empty() {
+        return Vec3::zeros();
+    }
+    let (mut drdr, mut dxdr) = (nalgebra::Matrix3::zeros(), nalgebra::Matrix3::zeros());
+    let mut mean = Vec3::zeros();
+    for &b in nb {
+        let (dr, dx) = (xr[b] - xr[a], x[b] - x[a]);
+        dxdr += dx * dr.transpose();
+        drdr += dr * dr.transpose();
+        mean += xr[b];
+    }
+    match drdr.try_inverse() {
+        Some(inv) => dxdr * inv * (xr[a] - mean / nb.len() as f64),
+        None => Vec3::zeros(),
+    }
+}
+
 /// The point of triangle `t` closest to `p` (Ericson, *Real-Time Collision
 /// Detection*, 5.1.5: the Voronoi regions of the corners, edges and face).
 fn closest_on_triangle(p: Vec3, t: &[Vec3; 3]) -> Vec3 {
@@ -544,4 +592,47 @@ fn closest_on_triangle(p: Vec3, t: &[Vec3; 3]) -> Vec3 {
     }
     let denom = 1.0 / (va + vb + vc);
     a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::LiquidConfig;
+    use fem::generators::cube_sphere;
+
+    /// With its surface held, an affinely deformed drop (flattened, stretched
+    /// and sheared as a spreading drop is) keeps its interior under
+    /// `Affine`; `Positions` contracts the inner cube's corners, the
+    /// cube-sphere's irregular nodes, which is where the spreading drop's
+    /// thinnest cells came from (README *Rezoning the liquid mesh*).
+    #[test]
+    fn affine_smoothing_keeps_an_affinely_deformed_interior() {
+        let r = 5e-9;
+        let (n, m) = (6, 3);
+        let mut s = LiquidSolver::new(cube_sphere(r, n, m), LiquidConfig::water()).unwrap();
+        let f = nalgebra::Matrix3::new(1.5, 0.0, 0.3, 0.0, 1.5, 0.0, 0.0, 0.0, 0.45);
+        let deformed: Vec<Vec3> = s.model.mesh.nodes.iter().map(|x| f * x).collect();
+        s.state.positions_m = deformed.clone();
+        let mut motion = vec![Motion::Free; deformed.len()];
+        for q in &s.model.faces {
+            for &a in &q.nodes {
+                motion[a] = Motion::Held;
+            }
+        }
+        let shortest = s
+            .model
+            .mesh
+            .elements
+            .iter()
+            .flat_map(|e| hex8::EDGES.map(|[i, j]| (deformed[e[i]] - deformed[e[j]]).norm()))
+            .fold(f64::INFINITY, f64::min);
+        let apart = |y: &[Vec3]| y.iter().zip(&deformed).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
+        let (affine, _) = s.smoothed_positions(&motion, RezoneSmoothing::Affine);
+        let (positions, _) = s.smoothed_positions(&motion, RezoneSmoothing::Positions);
+        let (by_affine, by_positions) = (apart(&affine) / shortest, apart(&positions) / shortest);
+        // Measured: 1.3e-14 and 3.0 of the shortest deformed edge.
+        eprintln!("largest shift / shortest deformed edge: affine {by_affine:e}, positions {by_positions:e}");
+        assert!(by_affine < 1e-10, "affine smoothing moved an affine mesh by {by_affine:e}");
+        assert!(by_positions > 1.0, "positions smoothing moved it by only {by_positions:e}");
+    }
 }

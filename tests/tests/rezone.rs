@@ -85,19 +85,34 @@ fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
     first_rezone_keeps_the_drop(&mem, 0.02, 3e-3, 3e-2);
 }
 
-/// `liquid.rezone_smoothing = "positions"` through the same path. Its first
-/// rezone (8.9 ps) raises the quality less, 0.700 to 0.717 (measured), and
-/// moves the wetted area more (4.6e-2, bar 6e-2: the free surface's nodes
-/// slide farther along it near the line); the enclosed volume is restored,
-/// so it moves by less than 3e-3 (measured 9.4e-5; 4.9e-3 without it).
+/// `liquid.rezone_smoothing = "positions"` and `"affine"` through the same
+/// path. The first rezone by positions (8.9 ps) raises the quality less,
+/// 0.700 to 0.717 (measured), and moves the wetted area more (4.6e-2, bar
+/// 6e-2: the free surface's nodes slide farther along it near the line);
+/// the enclosed volume is restored, so it moves by less than 3e-3 (measured
+/// 9.4e-5; 4.9e-3 without it). The affine smoothing moves the surface
+/// alike, but keeps the inner cube's corners, which smoothing by positions
+/// contracts: after the same rezones the liquid's bulk substep is longer.
 #[test]
-fn spreading_rezoned_by_positions_keeps_the_drop() {
+fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
     let d = scratch("rezone-positions");
-    let scene = rezoned_scene(
-        &d,
-        "spreading-positions.toml",
-        "rezone_below_quality = 0.7\nrezone_smoothing = \"positions\"",
-    );
-    let (mem, _) = run_180(&d, &scene, "mem", &["--in-process"]);
-    first_rezone_keeps_the_drop(&mem, 0.01, 3e-3, 6e-2);
+    let run = |smoothing: &str| {
+        let scene = rezoned_scene(
+            &d,
+            &format!("spreading-{smoothing}.toml"),
+            &format!("rezone_below_quality = 0.7\nrezone_smoothing = \"{smoothing}\""),
+        );
+        run_180(&d, &scene, smoothing, &["--in-process"]).0
+    };
+    let (positions, affine) = (run("positions"), run("affine"));
+    first_rezone_keeps_the_drop(&positions, 0.01, 3e-3, 6e-2);
+    first_rezone_keeps_the_drop(&affine, 0.01, 3e-3, 6e-2);
+    let substep = |out: &std::path::Path| {
+        let (h, rows) = observables_csv(out);
+        rows.last().unwrap()[column(&h, "liquid.substep_dt_s")]
+    };
+    let (p, a) = (substep(&positions), substep(&affine));
+    eprintln!("bulk substep after the rezones: positions {p:e} s, affine {a:e} s");
+    // Measured: 7.9 fs by positions, 17.3 fs affine.
+    assert!(a > 1.5 * p, "affine {a:e} s against positions {p:e} s");
 }

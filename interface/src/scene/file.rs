@@ -97,6 +97,14 @@ pub enum RezoneSmoothing {
     /// sphere's layout that a flattened drop no longer fits, and keeps the
     /// spreading drop's mesh fair for longer (README *Rezoning the liquid mesh*).
     Positions,
+    /// Laplacian smoothing of the current positions that keeps, inside the
+    /// body, each node's reference offset from the mean of its neighbours
+    /// mapped by the local deformation gradient: an affinely deformed mesh
+    /// stays where it is, and the cube-sphere's irregular nodes (its inner
+    /// cube's corners and edges), which plain Laplacian smoothing contracts,
+    /// keep their share of the volume. The surface is smoothed as by
+    /// `Positions`.
+    Affine,
 }
 
 /// Droplet mesh resolution presets (seed §4(b)).

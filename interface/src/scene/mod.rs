@@ -528,9 +528,13 @@ end_time_s = 1e-10
         let both = |s: &str| with(&format!("rezone_below_quality = 0.5\nrezone_smoothing = \"{s}\""));
         assert_eq!(smoothing(&both("positions")), RezoneSmoothing::Positions);
         assert_eq!(smoothing(&both("displacement")), RezoneSmoothing::Displacement);
+        assert_eq!(smoothing(&both("affine")), RezoneSmoothing::Affine);
         // A misspelt choice names the key's choices; one without a threshold is refused by name.
         let msg = parse(&both("laplace")).unwrap_err().to_string();
-        assert!(msg.contains("rezone_smoothing") && msg.contains("positions"), "{msg}");
+        assert!(
+            msg.contains("rezone_smoothing") && msg.contains("positions") && msg.contains("affine"),
+            "{msg}"
+        );
         let msg = parse(&with("rezone_smoothing = \"positions\"")).unwrap_err().to_string();
         assert!(
             msg.contains("liquid.rezone_smoothing") && msg.contains("liquid.rezone_below_quality"),
