@@ -49,6 +49,10 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                 "volume_m3": fem::surface::enclosed_volume(&mesh.nodes, &faces),
                 "nominal_volume_m3": build.nominal_volume_m3,
                 "surface_area_m2": fem::surface::total_area(&mesh.nodes, &faces),
+                "rezone": l.rezone_below_quality.map(|q| json!({
+                    "below_quality": q,
+                    "smoothing": l.rezone_smoothing,
+                })),
             })
         }
         None => json!({"shape": null, "nodes": 0, "elements": 0, "surface_faces": 0}),
@@ -176,6 +180,14 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
             l["surface_faces"],
             l["min_scaled_jacobian"].as_f64().unwrap_or(f64::NAN)
         );
+        let rezone = &l["rezone"];
+        if !rezone.is_null() {
+            println!(
+                "  rezone:    below scaled Jacobian {}, smoothing {}",
+                rezone["below_quality"],
+                rezone["smoothing"].as_str().unwrap_or("?")
+            );
+        }
     } else {
         println!("  liquid:    none (standalone substrate scene)");
     }

@@ -35,6 +35,23 @@ fn droplet_spreading_has_the_paper_counts() {
 }
 
 #[test]
+fn the_rezone_keys_are_shown() {
+    let key = "bulk_modulus_pa = 2.2e9";
+    let text = base().replace(key, &format!("{key}\nrezone_below_quality = 0.5\nrezone_smoothing = \"affine\""));
+    let (path, _dir) = scene_file("rezone", &text);
+    let v = json_of(&path);
+    assert_eq!(v["liquid"]["rezone"]["below_quality"], 0.5, "{v}");
+    assert_eq!(v["liquid"]["rezone"]["smoothing"], "affine", "{v}");
+    let out = check(&[path.to_str().unwrap()]);
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        printed.contains("rezone:    below scaled Jacobian 0.5, smoothing affine"),
+        "{printed}"
+    );
+    assert!(json_of(&repo().join("scenes/droplet-spreading.toml"))["liquid"]["rezone"].is_null());
+}
+
+#[test]
 fn every_shipped_scene_validates() {
     let mut n = 0;
     for entry in std::fs::read_dir(repo().join("scenes")).unwrap() {
