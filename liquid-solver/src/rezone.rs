@@ -317,8 +317,11 @@ impl LiquidSolver {
                             let mean_u = nb.iter().map(|&b| y[b] - xr[b]).sum::<Vec3>() / nb.len() as f64;
                             xr[a] + mean_u
                         }
-                        RezoneSmoothing::Positions => nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64,
-                        RezoneSmoothing::Affine => nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64 + offset[a],
+                        RezoneSmoothing::Positions | RezoneSmoothing::Affine => {
+                            let mean = nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64;
+                            // The affine offsets; none for smoothing by positions.
+                            offset.get(a).map_or(mean, |o| mean + o)
+                        }
                     };
                     let new = match plane {
                         Some(nrm) => {
