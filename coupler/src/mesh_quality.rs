@@ -90,10 +90,8 @@ impl QualityWatch {
                  from here on are those of distorted elements. A smaller time step does not help, nor does a finer \
                  mesh of the same kind (the shear is the spreading's own; mesh 2 of the 5 um drop passes it sooner). \
                  A rezone (liquid.rezone_below_quality, e.g. 0.5, with liquid.rezone_smoothing = \"affine\" for \
-                 the longest at the largest steps, and on an elastic substrate substrate.damping_per_s = 3e11 \
-                 against the coupling instability those steps meet there) delays it but holds the contact line's \
-                 nodes, whose elements shear on: read what follows as qualitative, or end the run here \
-                 (time.end_time_s)"
+                 the longest at the largest steps) delays it but holds the contact line's nodes, whose elements \
+                 shear on: read what follows as qualitative, or end the run here (time.end_time_s)"
             );
         }
     }

@@ -9,7 +9,8 @@
 //! * `observables.csv`: one row per recorded step (both participants'
 //!   observables, prefixed `liquid.` / `solid.`), flushed per row;
 //! * `summary.json`: mode, steps, wall time, time per exchange; written for
-//!   a run that SIGINT or SIGTERM stopped too, with `interrupted` saying so.
+//!   a run that SIGINT or SIGTERM or a step guard stopped too, with
+//!   `interrupted` saying so.
 
 use crate::interface_vtk::InterfaceVtk;
 use crate::record::Recorder;
@@ -17,6 +18,7 @@ use crate::schemes::{Coupling, SchemeConfig, StepLog};
 use crate::supervise::{exe_dir, Supervisor};
 use anyhow::{bail, Context};
 use interface::exchange::{Observables, Role};
+use interface::participant::ParticipantError;
 use interface::scene::{CouplingScheme, Overrides, Plan, TimeStep};
 use run_output::{progress_bar, write_json, CsvSeries, OutputDir};
 use std::collections::BTreeMap;
@@ -107,7 +109,8 @@ pub struct RunSummary {
     /// ([`crate::mesh_quality`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub liquid_mesh: Option<crate::mesh_quality::MeshQualitySummary>,
-    /// Why the run ended before its end time (a termination request), if it
+    /// Why the run ended before its end time (a termination request, or a
+    /// step guard's message naming the solver, step and element), if it
     /// did: the figures above are those of the steps taken.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub interrupted: Option<String>,
@@ -507,7 +510,7 @@ struct LoopOutcome {
     tip: Option<crate::tip::TipSummary>,
     /// The liquid mesh's quality over the recorded steps.
     liquid_mesh: Option<crate::mesh_quality::MeshQualitySummary>,
-    /// The termination request, if one came.
+    /// The termination request or the step guard's stop, if one came.
     interrupted: Option<LinkError>,
 }
 
@@ -647,6 +650,18 @@ fn step_loop(
             // The request reached the participants within the step: the
             // steps before it stand (their rows and records are written).
             Err(e @ LinkError::Interrupted(_)) => {
+                interrupted = Some(e);
+                break;
+            }
+            // A step guard stopped a solver within the step (its state is
+            // that of the step's start): the steps before it stand, and the
+            // summary, plots and recording are written for them.
+            Err(
+                e @ LinkError::Participant {
+                    error: ParticipantError::Unstable(_),
+                    ..
+                },
+            ) => {
                 interrupted = Some(e);
                 break;
             }

@@ -61,7 +61,7 @@ use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
 use interface::adhesion::{
-    equilibrium_gap_truncated, plate_energy_truncated, plate_gap_stiffness_truncated, LjParams, PreparedPartner, TargetLoads, WettingSwitch,
+    equilibrium_gap_truncated, plate_energy_truncated, LinearWall, LjParams, PreparedPartner, TargetLoads, WettingSwitch,
 };
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
@@ -90,70 +90,52 @@ enum SolidShape {
     },
 }
 
-/// The LJ wall's linear model over one coupling step: the adhesion force
-/// of a surface node as its value at the step's start plus the normal
-/// stiffness of the plate law at the node's gap, F(x) = F(x0) - k e (e . (x - x0)).
-/// The integral over the partner (the costly part) is taken once per step,
-/// the model at every bulk substep, so the stiff wall (a surface node's
-/// vibration period against it is about 0.15 ps on mesh 1) is resolved by
-/// the substeps while the coupling step is not bound to it; the model is
-/// the gradient of a quadratic energy about x0, so a step conserves energy
-/// as the leapfrog scheme does.
+/// The LJ wall's linear model over one coupling step
+/// ([`interface::adhesion::LinearWall`]): the adhesion force of a surface
+/// node as its value at the step's start plus the normal stiffness of the
+/// plate law at the node's gap, F(x) = F(x0) - k e (e . (x - x0)). The
+/// integral over the partner (the costly part) is taken once per step, the
+/// model at every bulk substep, so the stiff wall is resolved by the
+/// substeps while the coupling step is not bound to it.
 #[derive(Clone, Debug)]
 struct WallModel {
-    nodes: Vec<WallNode>,
-    /// The substep the model's stiffness allows, 2 sqrt(m / k) over the
-    /// nodes with k > 0, s (infinite for none).
+    wall: LinearWall,
+    /// Adhesion force at the step's start, N, per spring of `wall`.
+    f0: Vec<Vec3>,
+    /// The substep the model's stiffness allows ([`LinearWall::stable_dt_s`]), s.
     stable_dt_s: f64,
-    /// The model's stiffness terms k e (e . (x - x0)) at the latest
-    /// positions, N, per entry of `nodes` (kept between substeps: no
-    /// allocation per substep).
+    /// The springs' forces at the latest positions, N, per spring (kept
+    /// between substeps: no allocation per substep).
     forces: Vec<Vec3>,
-}
-
-/// One surface node of a [`WallModel`].
-#[derive(Clone, Copy, Debug)]
-struct WallNode {
-    node: usize,
-    /// Unit gap direction (away from the partner).
-    direction: Vec3,
-    /// Normal stiffness k = -A dp_c/dg, N/m.
-    stiffness: f64,
-    /// Position at the step's start, m.
-    x0: Vec3,
-    /// Adhesion force at the step's start, N.
-    f0: Vec3,
 }
 
 impl WallModel {
     /// No partner: no forces, no limit.
     fn none() -> Self {
-        Self::new(Vec::new(), f64::INFINITY)
+        Self::new(LinearWall::none(), Vec::new(), f64::INFINITY)
     }
 
-    fn new(nodes: Vec<WallNode>, stable_dt_s: f64) -> Self {
-        let forces = vec![Vec3::zeros(); nodes.len()];
+    fn new(wall: LinearWall, f0: Vec<Vec3>, stable_dt_s: f64) -> Self {
+        let forces = vec![Vec3::zeros(); f0.len()];
         WallModel {
-            nodes,
+            wall,
+            f0,
             stable_dt_s,
             forces,
         }
     }
 
     /// Writes the model's forces at the solver's positions into its
-    /// external forces. A node near several partners has one entry per
+    /// external forces. A node near several partners has one spring per
     /// partner (partner order, same `x0` and `f0`): the first sets its
-    /// force, the others subtract their stiffness terms.
+    /// force, the others subtract their spring forces.
     fn apply(&mut self, solver: &mut LiquidSolver) {
-        let x = solver.positions();
-        for (w, f) in self.nodes.iter().zip(&mut self.forces) {
-            *f = w.direction * (w.stiffness * w.direction.dot(&(x[w.node] - w.x0)));
-        }
+        self.wall.spring_forces_into(solver.positions(), &mut self.forces);
         let external = solver.external_forces_mut();
-        for w in &self.nodes {
-            external[w.node] = w.f0;
+        for (w, f0) in self.wall.springs().iter().zip(&self.f0) {
+            external[w.node] = *f0;
         }
-        for (w, f) in self.nodes.iter().zip(&self.forces) {
+        for (w, f) in self.wall.springs().iter().zip(&self.forces) {
             external[w.node] -= *f;
         }
     }
@@ -614,37 +596,14 @@ impl LiquidParticipant {
     fn wall_model(&self, partners: &[PreparedPartner]) -> WallModel {
         let x = self.solver.positions();
         let area = fem::surface::nodal_area_vectors(x, self.solver.surface_faces());
-        let (mass, f) = (self.solver.masses(), self.solver.external_forces());
-        let mut nodes: Vec<WallNode> = Vec::new();
+        let mut wall = LinearWall::none();
         for partner in partners {
-            let law = *partner.law();
-            let floor = 0.5 * equilibrium_gap_truncated(&law);
-            nodes.extend(self.surface.nodes.iter().filter_map(|&n| {
-                let (g, e) = partner.gap(x[n])?;
-                let k = -area[n].dot(&e).abs() * plate_gap_stiffness_truncated(&law, g.max(floor));
-                (k != 0.0).then_some(WallNode {
-                    node: n,
-                    direction: e,
-                    stiffness: k,
-                    x0: x[n],
-                    f0: f[n],
-                })
-            }));
+            wall.add_partner(partner, x, &area, &self.surface.nodes);
         }
-        let stable_dt_s = if partners.len() == 1 {
-            nodes
-                .iter()
-                .filter(|w| w.stiffness > 0.0)
-                .map(|w| 2.0 * (mass[w.node] / w.stiffness).sqrt())
-                .fold(f64::INFINITY, f64::min)
-        } else {
-            let mut k = std::collections::BTreeMap::<usize, f64>::new();
-            for w in nodes.iter().filter(|w| w.stiffness > 0.0) {
-                *k.entry(w.node).or_default() += w.stiffness;
-            }
-            k.iter().map(|(&n, &k)| 2.0 * (mass[n] / k).sqrt()).fold(f64::INFINITY, f64::min)
-        };
-        WallModel::new(nodes, stable_dt_s)
+        let f = self.solver.external_forces();
+        let f0 = wall.springs().iter().map(|w| f[w.node]).collect();
+        let stable_dt_s = wall.stable_dt_s(self.solver.masses());
+        WallModel::new(wall, f0, stable_dt_s)
     }
 
     /// The solid's plane near the wetted faces (or near the whole drop

@@ -14,7 +14,11 @@
 //! a = P M^-1 (f_int + f_ext), with P the constraint projectors. External
 //! loads set before a step act at its start (they give a_n) and are held to
 //! its end (a_{n+1}); with loads that do not change this is the plain
-//! leapfrog. Without damping the scheme is symplectic: the total energy
+//! leapfrog. In a coupled run the adhesion's nodal forces come with their
+//! linear model about the positions they were taken at
+//! ([`interface::adhesion::LinearWall`], set by [`ElasticSubstrate::set_wall`]),
+//! so f_ext at x_{n+1} includes the gap stiffness's response to the step's
+//! own motion. Without damping the scheme is symplectic: the total energy
 //! oscillates with an amplitude of order dt^2 and does not drift.
 //!
 //! # Determinism
@@ -38,6 +42,7 @@ use crate::material::{green_strain, SvkMaterial};
 use crate::surface::{InterfaceSurface, MembraneOut, MembraneQuad, SurfaceParams};
 use crate::{Mat3, SolidError, Vec3};
 use fem::{HexMesh, SurfacePoint};
+use interface::adhesion::LinearWall;
 use interface::exchange::LengthMismatch;
 use interface::guard::{Cause, Instability};
 use nalgebra::{SMatrix, SVector};
@@ -174,6 +179,10 @@ pub struct ElasticState {
     point_tractions: Vec<Vec3>,
     /// Extra external nodal forces in force, N.
     nodal_forces: Vec<Vec3>,
+    /// The adhesion's linear model about the positions at which the nodal
+    /// forces were taken (none outside a coupled run): its spring forces
+    /// are subtracted from them wherever the nodes have moved since.
+    wall: LinearWall,
 }
 
 /// What one step did.
@@ -404,6 +413,7 @@ impl ElasticSubstrate {
             energies: Energies::default(),
             point_tractions: vec![Vec3::zeros(); npts],
             nodal_forces: vec![Vec3::zeros(); n],
+            wall: LinearWall::none(),
         };
         let mut s = Self {
             elem_buf: vec![ElementOut::default(); mesh.n_elements()],
@@ -606,6 +616,25 @@ impl ElasticSubstrate {
         Ok(())
     }
 
+    /// Sets the linear model of the adhesion that came with the nodal forces
+    /// ([`LinearWall`], built about the current positions): within the
+    /// steps that follow, a node's external force is its nodal force minus
+    /// the model's spring force at its position, until the next call.
+    pub fn set_wall(&mut self, wall: LinearWall) {
+        self.state.wall = wall;
+    }
+
+    /// The adhesion's linear model in force ([`Self::set_wall`]).
+    pub fn wall(&self) -> &LinearWall {
+        &self.state.wall
+    }
+
+    /// The explicit step the wall's springs allow, s
+    /// ([`LinearWall::stable_dt_s`]; infinite without them).
+    pub fn wall_stable_dt_s(&self) -> f64 {
+        self.state.wall.stable_dt_s(&self.model.mass)
+    }
+
     /// Total external force of the tractions and nodal forces in force at the
     /// current positions, N.
     pub fn total_external_force(&self) -> Vec3 {
@@ -731,6 +760,7 @@ impl ElasticSubstrate {
 
     fn external_forces_into(&self, x: &[Vec3], f: &mut [Vec3]) {
         f.copy_from_slice(&self.state.nodal_forces);
+        self.state.wall.subtract_spring_forces(x, f);
         self.model.interface.add_traction_forces(x, &self.state.point_tractions, f);
     }
 

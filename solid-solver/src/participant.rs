@@ -24,7 +24,7 @@ use crate::config::SolidConfig;
 use crate::ridge::surface_relief;
 use crate::substrate::{Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{equilibrium_gap_truncated, LjParams, WettingReaction};
+use interface::adhesion::{equilibrium_gap_truncated, LinearWall, LjParams, WettingReaction};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
@@ -188,10 +188,19 @@ impl Participant for SolidParticipant {
                     e.set_point_tractions(&vec![Vec3::zeros(); n]).map_err(participant_error)?;
                     let nodes = e.mesh().n_nodes();
                     e.set_nodal_forces(&vec![Vec3::zeros(); nodes]).map_err(participant_error)?;
+                    e.set_wall(LinearWall::none());
                 }
             }
         }
-        let n = substeps(dt, self.sub.stable_dt_s());
+        // The adhesion's springs stiffen the surface nodes (the model of
+        // the gap stiffness, `ElasticSubstrate::set_wall`): the substeps
+        // take both limits, 1 / sqrt(1 / dt_bulk^2 + 1 / dt_wall^2).
+        let bulk = self.sub.stable_dt_s();
+        let limit = match self.sub.as_elastic().map(|e| e.wall_stable_dt_s()) {
+            Some(wall) if wall.is_finite() => 1.0 / (bulk.powi(-2) + wall.powi(-2)).sqrt(),
+            _ => bulk,
+        };
+        let n = substeps(dt, limit);
         for _ in 0..n {
             self.sub.advance(dt / n as f64).map_err(participant_error)?;
         }

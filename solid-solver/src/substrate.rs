@@ -16,7 +16,7 @@ use crate::rigid::{RigidPlate, RigidSphere};
 use crate::statics::{solve_static, StaticOptions};
 use crate::{SolidError, Vec3};
 use fem::{SurfacePoint, SurfaceQuadrature};
-use interface::adhesion::{LjParams, Partner, PartnerMesh, PreparedPartner, TargetLoads, WettingReaction};
+use interface::adhesion::{LinearWall, LjParams, Partner, PartnerMesh, PreparedPartner, TargetLoads, WettingReaction};
 use interface::exchange::{Face, Geometry, InterfaceState};
 
 /// A substrate of any kind.
@@ -305,7 +305,19 @@ impl Substrate {
                     }
                     None => Vec3::zeros(),
                 };
+                // The gap stiffness's response to the copper's own motion
+                // over the step (module docs of `interface::adhesion::wall`).
+                let mut area = vec![Vec3::zeros(); x.len()];
+                for q in quads {
+                    let v = fem::surface::quad_nodal_area_vectors(&q.map(|n| x[n]));
+                    for (&n, v) in q.iter().zip(v) {
+                        area[n] += v;
+                    }
+                }
+                let mut wall = LinearWall::none();
+                wall.add_partner(&partner, x, &area, &e.interface().local.nodes);
                 e.set_nodal_forces(&f)?;
+                e.set_wall(wall);
                 e.set_point_tractions(&vec![Vec3::zeros(); e.interface().n_points()])?;
                 Ok(Adhesion {
                     wetting_force,

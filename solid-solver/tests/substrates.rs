@@ -217,15 +217,21 @@ fn every_kind_behind_one_interface() {
         let after = p.state().clone();
         let f = after.force;
         if let Some(e) = p.substrate().as_elastic() {
-            // What the participant reports is what it applied to the substrate:
-            // the adhesion force and the reaction of the liquid's wetting energy.
+            // What the participant reports is what it applied to the substrate
+            // at the step's start: the adhesion force and the reaction of the
+            // liquid's wetting energy; since then the adhesion's linear model
+            // has followed the copper's motion over the step.
             let o = p.observables();
             let w = Vec3::new(o["wetting_force_x_n"], o["wetting_force_y_n"], o["wetting_force_z_n"]);
+            let mut springs = vec![Vec3::zeros(); e.wall().springs().len()];
+            e.wall().spring_forces_into(e.positions(), &mut springs);
+            let moved: Vec3 = springs.iter().sum();
             let applied = e.total_external_force();
             assert!(w.z != 0.0, "the spreading scene wets: {w:?}");
+            assert!(moved != Vec3::zeros(), "the model follows the step's motion");
             assert!(
-                (applied - f - w).norm() <= 1e-12 * f.norm(),
-                "applied {applied:?}, reported {f:?} + {w:?}"
+                (applied + moved - f - w).norm() <= 1e-12 * f.norm(),
+                "applied {applied:?} + springs {moved:?}, reported {f:?} + {w:?}"
             );
         }
         if geometry == Geometry::Sphere {
@@ -250,4 +256,40 @@ fn every_kind_behind_one_interface() {
         p.advance(dt, &partner).unwrap();
         assert!(p.state().bitwise_eq(&after), "{geometry:?}: repeated step differs");
     }
+}
+
+/// Within its step the elastic substrate feels the adhesion change as its
+/// own surface moves, through the gap stiffness's linear model
+/// (`interface::adhesion::LinearWall`): a flat liquid bottom at about the
+/// equilibrium gap, the whole copper raised by 1 pm towards it, and the
+/// force the substrate then applies against the adhesion recomputed at the
+/// raised copper. The model follows it to 6.3e-3 of the change (bar 2e-2:
+/// the recomputed force carries the adaptive rule's own error, whose
+/// refinement moves with the copper: at a quarter of the move the same
+/// comparison reads 2e-2); holding the force fixed, as
+/// before the model, misses all of it, and a stiffness wrong by a factor
+/// of two misses half.
+#[test]
+fn the_elastic_substrate_feels_the_gap_stiffness_of_its_own_motion() {
+    let mut law = law_liquid_on_solid();
+    std::mem::swap(&mut law.beta_k_per_m3, &mut law.beta_l_per_m3);
+    let law = law.with_cutoff(1.5 * NM);
+    let plan = Plan::from_file(&scenes().join("droplet-spreading.toml")).unwrap();
+    let cfg = SolidConfig::from_plan(&plan).unwrap();
+    let mut s = Substrate::build(&cfg.substrate).unwrap();
+    let gap = 0.2 * NM;
+    let (pos, faces) = flat_partner(12.0 * NM, 40, gap);
+    s.adhesion_from_partner(&law, &pos, &faces, None).unwrap();
+    let e = s.as_elastic_mut().unwrap();
+    let before = e.total_external_force();
+    assert!(e.wall_stable_dt_s().is_finite(), "the nodes under the liquid have springs");
+    let raised: Vec<Vec3> = e.positions().iter().map(|x| x + Vec3::z() * 1e-12).collect();
+    let v = e.velocities().to_vec();
+    e.set_initial(&raised, &v).unwrap();
+    let modelled = e.total_external_force() - before;
+    let exact = s.adhesion_from_partner(&law, &pos, &faces, None).unwrap().force - before;
+    let error = (modelled - exact).norm() / exact.norm();
+    println!("force change for a 1 pm rise: modelled {modelled:?}, recomputed {exact:?}: {error:.2e}");
+    assert!(exact.z < 0.0, "closing the gap pushes the copper down: {exact:?}");
+    assert!(error < 2e-2, "{error:e}");
 }

@@ -363,6 +363,10 @@ fn a_step_guard_stop_exits_3() {
         assert!(err.contains("step"), "{err}");
         let (_, summary) = read_mcap(&o.join("recording.mcap"));
         assert!(summary, "{out}: the recording was not closed");
+        // The summary of the steps before the stop, with the guard's message.
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(o.join("summary.json")).unwrap()).unwrap();
+        let why = json["interrupted"].as_str().unwrap_or_default();
+        assert!(why.contains("unstable") && why.contains("stable dt"), "{out}: {json}");
     }
 }
 

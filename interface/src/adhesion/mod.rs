@@ -12,6 +12,8 @@
 //!   [`PreparedPartner`] keeps a partner prepared for a step's many queries
 //!   (tractions, the gap of a point to the partner surface).
 //!
+//! * The wall's linear model over a coupling step, the plate law's normal
+//!   stiffness at each node's gap ([`LinearWall`]).
 //! * The wetted fraction of a liquid face from its gap to the partner
 //!   ([`WettingSwitch`]) and the calibration of the wetting tension.
 //!
@@ -28,6 +30,7 @@ mod prepared;
 pub mod quadrature;
 mod sphere;
 mod surface;
+mod wall;
 mod wetting;
 
 pub use direct::Tensor;
@@ -40,6 +43,7 @@ pub use plate::{
 pub use prepared::{PreparedPartner, TargetLoads, TARGET_MAX_DEPTH, TARGET_TOLERANCE};
 pub use sphere::{sphere_stress, sphere_stress_as_printed, sphere_stress_truncated, SphereStress};
 pub use surface::{stresses, stresses_with, tractions, tractions_with, ClosestPoint, Options, Partner, PartnerMesh, Search, Target};
+pub use wall::{LinearWall, WallSpring};
 pub use wetting::{WettingReaction, WettingSwitch};
 
 /// Errors of the adhesion law and its quadrature; messages name the
