@@ -20,9 +20,10 @@
 //! within its step: holding the liquid's tractions fixed while its own
 //! surface moves under them lets the gap stiffness (8.5e19 Pa/m across a
 //! wetted base) act a step late on it, which feeds energy into the copper's
-//! surface at every step; on the default spreading scene the copper's top
-//! rippled up by e every 13 ps at 82 fs steps until the guard stopped the
-//! run (README, *The longer steps meet a coupling instability*).
+//! surface at every step; on the spreading scene with an affine rezone
+//! (steps of 82 fs) the copper's top rippled up by e every 13 ps until the
+//! guard stopped the run (README, *The longer steps met a coupling
+//! instability*).
 
 use super::{equilibrium_gap_truncated, plate_gap_stiffness_truncated, PreparedPartner};
 use fem::Vec3;
