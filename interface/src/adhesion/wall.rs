@@ -80,11 +80,6 @@ impl LinearWall {
         &self.springs
     }
 
-    /// Whether there is no spring.
-    pub fn is_empty(&self) -> bool {
-        self.springs.is_empty()
-    }
-
     /// The spring force k e (e · (x − x0)) of each spring at positions `x`,
     /// N, into `out` (one entry per spring; the model's force is the start
     /// force minus it).
@@ -120,10 +115,6 @@ mod tests {
     use super::*;
     use crate::adhesion::{plate_normal_traction_truncated, LjParams, Partner};
 
-    fn water_copper() -> LjParams {
-        LjParams::new(3.05e-10, 8.4725e-21, 3.33e28, 8.47e28).unwrap().with_cutoff(1.5e-9)
-    }
-
     /// Above a rigid plate the model is the plate law's linearisation: a
     /// node moved by 0.01 pm towards the plate sees the force change the
     /// plate law gives over its area, to second order in the move (3.6e-2
@@ -131,7 +122,7 @@ mod tests {
     /// spring.
     #[test]
     fn the_springs_are_the_plate_laws_linearisation() {
-        let law = water_copper();
+        let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
         let plate = PreparedPartner::new(
             &law,
             &Partner::Plate {
