@@ -38,6 +38,13 @@ pub struct MeshQualitySummary {
     /// The kinetic and stored energy the rezones added, J (negative: removed).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rezone_energy_change_j: Option<f64>,
+    /// Relays of the contact line taken (`liquid.relays`; absent unless
+    /// `liquid.rezone_contact_line = "relay"`; their energy is in the above).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relays: Option<u32>,
+    /// The side rows the base holds after the last relay (`liquid.relay_rows`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relay_rows: Option<u32>,
 }
 
 impl MeshQualitySummary {
@@ -53,6 +60,9 @@ impl MeshQualitySummary {
         }
         if let Some(n) = self.rezones {
             line += &format!(", {n} rezones ({:.2e} J added)", self.rezone_energy_change_j.unwrap_or(0.0));
+        }
+        if let (Some(n), Some(rows)) = (self.relays, self.relay_rows) {
+            line += &format!(", {n} relays of the contact line (base: {rows} side rows)");
         }
         line
     }
@@ -81,6 +91,9 @@ impl QualityWatch {
             s.rezones = Some(n as u32);
             s.rezone_energy_change_j = liquid.get("rezone_energy_change_j").copied();
         }
+        if let (Some(&n), Some(&rows)) = (liquid.get("relays"), liquid.get("relay_rows")) {
+            (s.relays, s.relay_rows) = (Some(n as u32), Some(rows as u32));
+        }
         if q < TANGLING_WARNING && s.below_warning_from_s.is_none() {
             s.below_warning_from_s = Some(time_s);
             tracing::warn!(
@@ -90,8 +103,9 @@ impl QualityWatch {
                  from here on are those of distorted elements. A smaller time step does not help, nor does a finer \
                  mesh of the same kind (the shear is the spreading's own; mesh 2 of the 5 um drop passes it sooner). \
                  A rezone (liquid.rezone_below_quality, e.g. 0.5, with liquid.rezone_smoothing = \"affine\" for \
-                 the longest at the largest steps) delays it but holds the contact line's nodes, whose elements \
-                 shear on: read what follows as qualitative, or end the run here (time.end_time_s)"
+                 the longest at the largest steps, and liquid.rezone_contact_line = \"relay\" on a cube-sphere \
+                 drop so that the contact line moves through the surface mesh) delays it: read what follows as \
+                 qualitative, or end the run here (time.end_time_s)"
             );
         }
     }

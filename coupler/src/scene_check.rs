@@ -52,6 +52,7 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                 "rezone": l.rezone_below_quality.map(|q| json!({
                     "below_quality": q,
                     "smoothing": l.rezone_smoothing,
+                    "contact_line": l.rezone_contact_line,
                 })),
             })
         }
@@ -183,9 +184,10 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
         let rezone = &l["rezone"];
         if !rezone.is_null() {
             println!(
-                "  rezone:    below scaled Jacobian {}, smoothing {}",
+                "  rezone:    below scaled Jacobian {}, smoothing {}, contact line {}",
                 rezone["below_quality"],
-                rezone["smoothing"].as_str().unwrap_or("?")
+                rezone["smoothing"].as_str().unwrap_or("?"),
+                rezone["contact_line"].as_str().unwrap_or("?")
             );
         }
     } else {

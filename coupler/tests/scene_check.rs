@@ -42,12 +42,16 @@ fn the_rezone_keys_are_shown() {
     let v = json_of(&path);
     assert_eq!(v["liquid"]["rezone"]["below_quality"], 0.5, "{v}");
     assert_eq!(v["liquid"]["rezone"]["smoothing"], "affine", "{v}");
+    assert_eq!(v["liquid"]["rezone"]["contact_line"], "held", "{v}");
     let out = check(&[path.to_str().unwrap()]);
     let printed = String::from_utf8_lossy(&out.stdout);
     assert!(
-        printed.contains("rezone:    below scaled Jacobian 0.5, smoothing affine"),
+        printed.contains("rezone:    below scaled Jacobian 0.5, smoothing affine, contact line held"),
         "{printed}"
     );
+    let relay = text.replace("rezone_smoothing", "rezone_contact_line = \"relay\"\nrezone_smoothing");
+    let (path, _dir2) = scene_file("relay", &relay);
+    assert_eq!(json_of(&path)["liquid"]["rezone"]["contact_line"], "relay");
     assert!(json_of(&repo().join("scenes/droplet-spreading.toml"))["liquid"]["rezone"].is_null());
 }
 

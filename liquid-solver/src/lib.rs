@@ -27,6 +27,7 @@ pub mod element;
 pub mod error;
 pub mod output;
 pub mod participant;
+pub mod relay;
 pub mod rezone;
 pub mod run;
 pub mod solver;

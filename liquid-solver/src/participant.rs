@@ -56,6 +56,7 @@ use crate::build::LiquidBuild;
 use crate::capillarity::FaceWetting;
 use crate::contact::{measure, meniscus, SurfaceEdges, CAP_FIT_HEIGHT_M};
 use crate::error::LiquidError;
+use crate::relay::CubeSphereRows;
 use crate::rezone::{RezoneReport, RezoneSmoothing};
 use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
@@ -66,7 +67,7 @@ use interface::adhesion::{
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
-use interface::scene::{Bodies, Plan, SubstratePlan};
+use interface::scene::{Bodies, LiquidBody, LiquidPlan, Plan, RezoneContactLine, SceneError, SubstratePlan};
 use std::sync::Arc;
 
 /// The solid the liquid meets, as the scene describes it.
@@ -208,6 +209,9 @@ pub struct LiquidParticipant {
     cap_fit_height_m: f64,
     /// When to rezone the mesh (`liquid.rezone_below_quality`); None: never.
     rezone: Option<RezonePolicy>,
+    /// The drop's cube-sphere rows, for relaying its contact line
+    /// (`liquid.rezone_contact_line = "relay"`); None otherwise.
+    cube_rows: Option<Arc<CubeSphereRows>>,
 }
 
 /// When the liquid rezones its mesh ([`crate::rezone`]) and what the
@@ -229,7 +233,19 @@ pub struct RezonePolicy {
     pub count: u32,
     /// The energy the rezones added (kinetic and stored; negative: removed), J.
     pub energy_change_j: f64,
+    /// With `liquid.rezone_contact_line = "relay"`: the side rows the base
+    /// holds since the last relay (0 before the first).
+    pub relay_rows: Option<usize>,
+    /// Relays taken.
+    pub relays: u32,
+    /// A refused relay is tried again only once the base's share of the
+    /// surface area has passed this.
+    relay_after_share: f64,
 }
+
+/// A refused relay is tried again once the base's share of the surface area
+/// has grown by this much.
+pub const RELAY_RETRY_SHARE: f64 = 0.01;
 
 /// See [`RezonePolicy`].
 pub const REZONE_RETRY_DROP: f64 = 0.05;
@@ -243,12 +259,42 @@ impl RezonePolicy {
             next_below: below_quality,
             count: 0,
             energy_change_j: 0.0,
+            relay_rows: None,
+            relays: 0,
+            relay_after_share: 0.0,
+        }
+    }
+
+    /// The policy with the contact line relayed as the base grows
+    /// ([`crate::relay`]).
+    pub fn relaying(self) -> Self {
+        Self {
+            relay_rows: Some(0),
+            ..self
         }
     }
 
     /// Rezones `solver` if its mesh is below the policy's threshold; the
     /// report of a rezone tried.
-    pub fn apply(&mut self, solver: &mut LiquidSolver) -> Option<RezoneReport> {
+    pub fn apply(&mut self, solver: &mut LiquidSolver, cube: Option<&CubeSphereRows>) -> Option<RezoneReport> {
+        if let (Some(rows_now), Some(cube)) = (self.relay_rows, cube) {
+            let share = solver.base_area_share();
+            let faces = solver.surface_faces();
+            let base = solver.base_faces();
+            let reached = cube.rows_reached(faces, &base).unwrap_or(0).max(0) as usize;
+            let rows = cube.rows_for_share(share).max(reached);
+            if rows >= 1 && rows > rows_now && share >= self.relay_after_share {
+                let r = solver.relay_contact_line(cube, rows, self.smoothing);
+                if r.accepted {
+                    self.relay_rows = Some(rows);
+                    self.relays += 1;
+                    self.energy_change_j += r.kinetic_energy_change_j + r.stored_energy_change_j;
+                } else {
+                    self.relay_after_share = share + RELAY_RETRY_SHARE;
+                }
+                return Some(r);
+            }
+        }
         let q = solver.min_scaled_jacobian();
         // A NaN quality (a broken state) is not rezoned: the guards report it.
         if q.is_nan() || q >= self.next_below {
@@ -334,6 +380,19 @@ impl LiquidParticipant {
             Bodies::LoadedSubstrate { .. } => None,
         };
         p.rezone = liquid.and_then(|l| l.rezone_below_quality.map(|q| RezonePolicy::new(q, l.rezone_smoothing)));
+        if let Some(LiquidPlan {
+            body: LiquidBody::Sphere { divisions: (n, _), .. },
+            rezone_contact_line: RezoneContactLine::Relay,
+            ..
+        }) = liquid
+        {
+            let cube = CubeSphereRows::of(p.solver.mesh(), p.solver.surface_faces(), *n).map_err(|why| SceneError::NotApplicable {
+                key: "liquid.rezone_contact_line".into(),
+                why,
+            })?;
+            p.cube_rows = Some(Arc::new(cube));
+            p.rezone = p.rezone.map(RezonePolicy::relaying);
+        }
         // A rigid plate (and a sphere with its support plate) is known
         // before the first step: its wetting and energy ledger hold from
         // step 0 on.
@@ -402,6 +461,7 @@ impl LiquidParticipant {
             deformation_axis: None,
             cap_fit_height_m: CAP_FIT_HEIGHT_M,
             rezone: None,
+            cube_rows: None,
         };
         p.gather();
         p
@@ -730,11 +790,17 @@ impl Participant for LiquidParticipant {
         self.partner_velocities.push(partner.rigid.velocity);
         self.partner_velocities.resize(self.partners.len(), Vec3::zeros());
         let n = r.map_err(participant_error)?;
-        if let Some(r) = self.rezone.as_mut().and_then(|p| p.apply(&mut self.solver)) {
+        if let Some(r) = self
+            .rezone
+            .as_mut()
+            .and_then(|p| p.apply(&mut self.solver, self.cube_rows.as_deref()))
+        {
             let t_ps = self.solver.time_s() * 1e12;
+            // relay_rows: 0 for a rezone, the base's side rows for a relay.
             if r.accepted {
                 tracing::info!(
                     t_ps,
+                    relay_rows = r.relay_rows,
                     quality_before = r.quality_before,
                     quality_after = r.quality_after,
                     moved_nodes = r.moved_nodes,
@@ -747,10 +813,11 @@ impl Participant for LiquidParticipant {
             } else {
                 tracing::info!(
                     t_ps,
+                    relay_rows = r.relay_rows,
                     quality_before = r.quality_before,
                     quality_after = r.quality_after,
                     moved_surface_nodes = r.moved_surface_nodes,
-                    "a rezone of the liquid mesh would not improve it; kept the mesh"
+                    "a rezone of the liquid mesh would not improve it or would invert an element; kept the mesh"
                 );
             }
         }
@@ -796,6 +863,10 @@ impl Participant for LiquidParticipant {
         if let Some(p) = &self.rezone {
             o.insert("rezones".into(), p.count as f64);
             o.insert("rezone_energy_change_j".into(), p.energy_change_j);
+            if let Some(rows) = p.relay_rows {
+                o.insert("relays".into(), p.relays as f64);
+                o.insert("relay_rows".into(), rows as f64);
+            }
         }
         // The adhesion at the current positions against the partner of the
         // last step: the configuration a serial solid step evaluates too, so

@@ -66,8 +66,11 @@
 //! diagonals, just above the line with one held node after a rezone by
 //! positions, on the wetted base behind the line without one. The held
 //! nodes keep them as they are (letting the line's nodes slide along the
-//! line inverts the step faces at once), so a mesh whose surface rings
-//! follow the contact line, or a remesh, is what would lift the limit.
+//! line inverts the step faces at once). A relay of the contact line
+//! (`crate::relay`, `liquid.rezone_contact_line = "relay"`) lifts it once
+//! the base holds the bottom face and a side row: it re-lays the surface so
+//! that the line is a whole row of the cube-sphere, and hands it on to the
+//! next row as the base grows.
 //!
 //! ## What is remapped (first order in the node shift)
 //! * The velocity of a moved node: the old trilinear field at its new
@@ -142,11 +145,14 @@ pub struct RezoneReport {
     pub angular_momentum_change: f64,
     /// Change of the total mass, kg (rounding).
     pub mass_change_kg: f64,
+    /// For a relay of the contact line (`crate::relay`): the side rows the
+    /// base was to hold; 0 for a rezone.
+    pub relay_rows: usize,
 }
 
 /// How a node may move in a rezone.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Motion {
+pub(crate) enum Motion {
     /// Where it is: the contact line and partly wetted faces.
     Held,
     /// Anywhere: an interior node.
@@ -179,6 +185,21 @@ impl LiquidSolver {
             };
         }
         let (new_x, sweeps) = self.smoothed_positions(&motion, smoothing);
+        self.take_positions(new_x, &motion, quality_before, sweeps, |after| after > quality_before)
+    }
+
+    /// Moves the nodes to `new_x` with the state remapped (module docs) if
+    /// the new mesh inverts nothing and `accept` takes its smallest scaled
+    /// Jacobian; the report either way (`motion` says which nodes are on the
+    /// surface). A refused mesh leaves the state as it was.
+    pub(crate) fn take_positions(
+        &mut self,
+        new_x: Vec<Vec3>,
+        motion: &[Motion],
+        quality_before: f64,
+        sweeps: usize,
+        accept: impl Fn(f64) -> bool,
+    ) -> RezoneReport {
         let old_x = &self.state.positions_m;
         let elements = &self.model.mesh.elements;
         let quality_after = elements
@@ -191,13 +212,11 @@ impl LiquidSolver {
             quality_after,
             sweeps,
             moved_nodes: moved.iter().filter(|&&m| m).count(),
-            moved_surface_nodes: (0..moved.len())
-                .filter(|&a| moved[a] && matches!(motion[a], Motion::Slide(_) | Motion::Surface(_)))
-                .count(),
+            moved_surface_nodes: (0..moved.len()).filter(|&a| moved[a] && !matches!(motion[a], Motion::Free)).count(),
             largest_shift_m: new_x.iter().zip(old_x).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max),
             ..Default::default()
         };
-        if !(quality_after > quality_before && quality_after > 0.0) || report.moved_nodes == 0 {
+        if !(accept(quality_after) && quality_after > 0.0) || report.moved_nodes == 0 {
             return report;
         }
         let Some((metric, velocities)) = self.remap(&new_x, &moved) else {
@@ -264,6 +283,12 @@ impl LiquidSolver {
     /// Laplacian), within their tangent plane; those of the free surface
     /// are then put back onto the old surface, and the interior follows.
     fn smoothed_positions(&self, motion: &[Motion], smoothing: RezoneSmoothing) -> (Vec<Vec3>, usize) {
+        self.smoothed_positions_from(self.state.positions_m.clone(), motion, smoothing)
+    }
+
+    /// [`Self::smoothed_positions`] with the sweeps started from `start`
+    /// instead of the current positions (held nodes stay at `start`).
+    pub(crate) fn smoothed_positions_from(&self, start: Vec<Vec3>, motion: &[Motion], smoothing: RezoneSmoothing) -> (Vec<Vec3>, usize) {
         let mesh = &self.model.mesh;
         let (xr, x) = (&mesh.nodes, &self.state.positions_m);
         let n = x.len();
@@ -277,18 +302,11 @@ impl LiquidSolver {
                 shortest = shortest.min((xr[a] - xr[b]).norm());
             }
         }
-        let mut surface_nb: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for f in &self.model.faces {
-            for i in 0..4 {
-                let (a, b) = (f.nodes[i], f.nodes[(i + 1) % 4]);
-                surface_nb[a].push(b);
-                surface_nb[b].push(a);
-            }
-        }
-        for nb in volume_nb.iter_mut().chain(surface_nb.iter_mut()) {
+        for nb in volume_nb.iter_mut() {
             nb.sort_unstable();
             nb.dedup();
         }
+        let surface_nb = surface_neighbours(n, &self.model.faces);
         let tolerance = SWEEP_TOLERANCE * shortest;
         let offset: Vec<Vec3> = match smoothing {
             RezoneSmoothing::Affine => (0..n)
@@ -339,7 +357,7 @@ impl LiquidSolver {
             }
             MAX_SWEEPS
         };
-        let mut y = x.clone();
+        let mut y = start;
         let mut sweeps = sweep(&mut y, false);
         if motion.iter().any(|m| matches!(m, Motion::Surface(_))) {
             let surface = OldSurface::new(x, &self.model.faces);
@@ -366,7 +384,7 @@ impl LiquidSolver {
     /// facets cut the curved surface's volume by up to 1.3e-2 at a rezone
     /// of the spreading drop; the mass is held, so the liquid would take it
     /// back by compression.
-    fn restore_enclosed_volume(&self, y: &mut [Vec3], motion: &[Motion]) {
+    pub(crate) fn restore_enclosed_volume(&self, y: &mut [Vec3], motion: &[Motion]) {
         let faces = &self.model.faces;
         let target = fem::surface::enclosed_volume(&self.state.positions_m, faces);
         // Only where the solid is far: near it a shift of the faces' gaps
@@ -491,9 +509,27 @@ impl LiquidSolver {
     }
 }
 
+/// Each node's neighbours along the edges of the surface `faces` (sorted;
+/// none for a node inside the body), of `n` nodes.
+pub(crate) fn surface_neighbours(n: usize, faces: &[fem::Quad]) -> Vec<Vec<usize>> {
+    let mut nb: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for f in faces {
+        for i in 0..4 {
+            let (a, b) = (f.nodes[i], f.nodes[(i + 1) % 4]);
+            nb[a].push(b);
+            nb[b].push(a);
+        }
+    }
+    for row in &mut nb {
+        row.sort_unstable();
+        row.dedup();
+    }
+    nb
+}
+
 /// The surface before a rezone, as four triangles per face (two corners
 /// and the face's centre), for putting moved surface nodes back onto it.
-struct OldSurface {
+pub(crate) struct OldSurface {
     triangles: Vec<[Vec3; 3]>,
     centres: Vec<Vec3>,
     /// Largest distance from a triangle's first corner (the face centre) to
@@ -502,7 +538,7 @@ struct OldSurface {
 }
 
 impl OldSurface {
-    fn new(x: &[Vec3], faces: &[fem::Quad]) -> Self {
+    pub(crate) fn new(x: &[Vec3], faces: &[fem::Quad]) -> Self {
         let mut triangles = Vec::with_capacity(4 * faces.len());
         let mut reach: f64 = 0.0;
         for f in faces {
@@ -520,10 +556,15 @@ impl OldSurface {
 
     /// The closest point of the surface to `p` (faces whose centre lies
     /// within the distance to the nearest centre plus twice the reach).
-    fn closest(&self, p: Vec3) -> Vec3 {
+    pub(crate) fn closest(&self, p: Vec3) -> Vec3 {
+        self.closest_with_normal(p).0
+    }
+
+    /// [`Self::closest`] and the unit normal of the triangle it lies on.
+    pub(crate) fn closest_with_normal(&self, p: Vec3) -> (Vec3, Vec3) {
         let nearest = self.centres.iter().map(|c| (c - p).norm()).fold(f64::INFINITY, f64::min);
         let radius = nearest + 2.0 * self.reach;
-        let mut best = (f64::INFINITY, p);
+        let mut best = (f64::INFINITY, p, Vec3::zeros());
         for (t, c) in self.triangles.iter().zip(&self.centres) {
             if (c - p).norm() > radius {
                 continue;
@@ -531,10 +572,11 @@ impl OldSurface {
             let q = closest_on_triangle(p, t);
             let d = (q - p).norm_squared();
             if d < best.0 {
-                best = (d, q);
+                let normal = (t[1] - t[0]).cross(&(t[2] - t[0])).try_normalize(0.0).unwrap_or_default();
+                best = (d, q, normal);
             }
         }
-        best.1
+        (best.1, best.2)
     }
 }
 

@@ -2,7 +2,8 @@
 //! a sheared interior goes back to the harmonic mesh with its mass and
 //! linear momentum kept exactly and a linear velocity field carried over;
 //! a checkpoint taken before a rezone restores the old masses; smoothing
-//! by positions does not depend on the reference mesh.
+//! by positions does not depend on the reference mesh; a relay of the
+//! contact line hands it to a row of the mesh and keeps the drop's shape.
 
 use fem::generators::cube_sphere;
 use fem::surface::enclosed_volume;
@@ -203,4 +204,93 @@ fn smoothing_by_positions_forgets_the_reference_mesh() {
         by_displacement > 0.5 * offset,
         "the displacement's extension keeps its reference: {by_displacement:e} m"
     );
+}
+
+/// A relay (`liquid_solver::relay`) re-lays the surface of a drop flattened
+/// onto a plane so that its base is the bottom face and whole rows of the
+/// cube-sphere, and keeps the geometry: the base stays on the plane with
+/// its area, the contact line's radius and the volume held, the mass exact.
+#[test]
+fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
+    use liquid_solver::relay::CubeSphereRows;
+    let n = 6;
+    let mut s = LiquidSolver::new(cube_sphere(R, n, 3), LiquidConfig::water()).unwrap();
+    // Flatten the bottom onto the plane z = zc along vertical lines: where
+    // the sphere dips below the plane, [z_b, h] maps linearly onto [zc, h].
+    let (zc, h) = (-0.45 * R, 0.5 * R);
+    let mut st = s.checkpoint();
+    for p in st.positions_m.iter_mut() {
+        let rho2 = p.x * p.x + p.y * p.y;
+        let zb = -(R * R - rho2).max(0.0).sqrt();
+        if zb < zc && p.z < h {
+            p.z = zc + (p.z - zb) * (h - zc) / (h - zb);
+        }
+    }
+    s.restore(st).unwrap();
+    let x = s.positions().to_vec();
+    let on_plane = |p: &Vec3| (p.z - zc).abs() < 1e-12 * R;
+    let wetting: Vec<FaceWetting> = s
+        .surface_faces()
+        .iter()
+        .map(|f| FaceWetting {
+            w: if f.nodes.iter().all(|&a| on_plane(&x[a])) { 1.0 } else { 0.0 },
+            dw_dc: Vec3::zeros(),
+        })
+        .collect();
+    s.set_face_wetting(&wetting).unwrap();
+    let faces = s.surface_faces().to_vec();
+    let base_area = |x: &[Vec3]| -> f64 {
+        faces
+            .iter()
+            .filter(|f| f.nodes.iter().all(|&a| on_plane(&x[a])))
+            .map(|f| fem::surface::quad_area(&f.nodes.map(|a| x[a])))
+            .sum()
+    };
+    // The contact line: nodes on the plane with a neighbour off it; its mean radius.
+    let line_radius = |x: &[Vec3]| -> (usize, f64) {
+        let mut line = vec![false; x.len()];
+        for f in &faces {
+            let flat = f.nodes.iter().all(|&a| on_plane(&x[a]));
+            if !flat {
+                for &a in f.nodes.iter().filter(|&&a| on_plane(&x[a])) {
+                    line[a] = true;
+                }
+            }
+        }
+        let r: Vec<f64> = (0..x.len()).filter(|&a| line[a]).map(|a| x[a].x.hypot(x[a].y)).collect();
+        (r.len(), r.iter().sum::<f64>() / r.len() as f64)
+    };
+    let (volume0, area0, mass0) = (enclosed_volume(&x, &faces), base_area(&x), s.total_mass_kg());
+    let (count0, radius0) = line_radius(&x);
+    let cube = CubeSphereRows::of(s.mesh(), &faces, n).unwrap();
+    let base = s.base_faces();
+    let reached = cube.rows_reached(&faces, &base).unwrap();
+    assert!(reached >= 1, "the flattened base reaches the side rows: {reached}");
+    let rows = cube.rows_for_share(s.base_area_share()).max(reached as usize);
+    let r = s.relay_contact_line(&cube, rows, RezoneSmoothing::Affine);
+    assert!(r.accepted && r.quality_after > 0.0, "{r:?}");
+    let y = s.positions().to_vec();
+    let (count, radius) = line_radius(&y);
+    let volume = enclosed_volume(&y, &faces);
+    let area = base_area(&y);
+    // Measured: a staircase of 32 nodes to a row of 24; radius 0.7975 to
+    // 0.7942 R; base area -1.3e-2; volume 8e-9; quality 0.571 to 0.335.
+    eprintln!(
+        "rows {rows}: line nodes {count0} -> {count}, radius {:.4} -> {:.4} R, base area {:+.2e}, volume {:+.2e}, quality {:.3} -> {:.3}",
+        radius0 / R,
+        radius / R,
+        area / area0 - 1.0,
+        volume / volume0 - 1.0,
+        r.quality_before,
+        r.quality_after
+    );
+    assert_eq!(count, 4 * n, "the contact line is one row of the side faces");
+    assert!(
+        (radius / radius0 - 1.0).abs() < 1e-2,
+        "contact line radius {radius:e} against {radius0:e}"
+    );
+    assert!((area / area0 - 1.0).abs() < 2e-2, "base area {area:e} against {area0:e}");
+    assert!((volume / volume0 - 1.0).abs() < 1e-6, "volume {volume:e} against {volume0:e}");
+    assert!(r.quality_after > 0.25, "quality after the relay {}", r.quality_after);
+    assert!(((s.total_mass_kg() - mass0) / mass0).abs() < 1e-12);
 }

@@ -116,3 +116,71 @@ fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
     // Measured: 7.9 fs by positions, 17.3 fs affine.
     assert!(a > 1.5 * p, "affine {a:e} s against positions {p:e} s");
 }
+
+/// `liquid.rezone_contact_line = "relay"` through the user's path: a coarse
+/// cube-sphere drop (6 divisions, 3 layers) spreading at 50 degrees on the
+/// rigid plate of `scenes/equilibrium-50.toml`, at the automatic step, over
+/// iceoryx2 and in one process. The two agree bit for bit; the base is
+/// handed on to the bottom face and one side row at 59.2 ps (measured), so
+/// the contact line becomes that row's 24 edges (from 8: the base had been
+/// the drop's first four faces, stretched), and across the relay's step
+/// the volume moves by less than 1e-3 and the contact radius by less than
+/// 2e-2 (measured 1.4e-4 and 2.4e-3).
+#[test]
+fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
+    let d = scratch("relay");
+    let text = std::fs::read_to_string(repo().join("scenes/equilibrium-50.toml")).unwrap();
+    let edits = [
+        ("mesh = \"mesh1\"", "divisions = [6, 3]"),
+        (
+            "bulk_modulus_pa = 2.2e9",
+            "bulk_modulus_pa = 2.2e9\nrezone_below_quality = 0.5\nrezone_smoothing = \"affine\"\nrezone_contact_line = \"relay\"",
+        ),
+        ("dt_s = 2.0e-14", "dt_s = \"auto\""),
+    ];
+    let mut scene_text = text.clone();
+    for (from, to) in edits {
+        assert!(scene_text.contains(from), "the scene changed: {from}");
+        scene_text = scene_text.replacen(from, to, 1);
+    }
+    let scene = d.join("relay.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    let args = ["--end-time", "6.2e-11", "--record-every", "1"];
+    let ipc = d.join("ipc");
+    run_scene(&scene, &ipc, &[&args[..], &["--run-id", &run_id("relay")]].concat());
+    let mem = d.join("mem");
+    let printed = run_scene(&scene, &mem, &[&args[..], &["--in-process"]].concat());
+    assert!(printed.contains("relays of the contact line (base: 1 side rows)"), "{printed}");
+    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "relayed spreading");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["liquid_mesh"]["relays"], 1, "{summary}");
+    assert_eq!(summary["liquid_mesh"]["relay_rows"], 1, "{summary}");
+    let (h, rows) = observables_csv(&mem);
+    let c = |n: &str| column(&h, n);
+    let first = rows
+        .iter()
+        .position(|r| r[c("liquid.relays")] >= 1.0)
+        .expect("a step after the relay");
+    let (before, after) = (&rows[first - 1], &rows[first]);
+    let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
+    eprintln!(
+        "relay at {:.2} ps: contact line {} -> {} edges, volume {:.1e}, contact radius {:.1e}, wetted area {:.1e}, quality {:.3} -> {:.3}",
+        after[c("time_s")] * 1e12,
+        before[c("liquid.contact_line_edges")],
+        after[c("liquid.contact_line_edges")],
+        rel("liquid.volume_m3"),
+        rel("liquid.contact_radius_m"),
+        rel("liquid.wetted_area_m2"),
+        before[c("liquid.min_scaled_jacobian")],
+        after[c("liquid.min_scaled_jacobian")]
+    );
+    assert!(before[c("liquid.contact_line_edges")] < 24.0);
+    assert_eq!(after[c("liquid.contact_line_edges")], 24.0, "one side row of 4 n edges");
+    assert!(rel("liquid.volume_m3") < 1e-3, "volume moved by {:e}", rel("liquid.volume_m3"));
+    assert!(
+        rel("liquid.contact_radius_m") < 2e-2,
+        "contact radius moved by {:e}",
+        rel("liquid.contact_radius_m")
+    );
+    assert!(after[c("liquid.min_scaled_jacobian")] > 0.2);
+}

@@ -107,6 +107,21 @@ pub enum RezoneSmoothing {
     Affine,
 }
 
+/// What a rezone does with the contact line (`liquid.rezone_contact_line`;
+/// `liquid_solver::relay`).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum RezoneContactLine {
+    /// The contact line's nodes are held where the flow put them (the default).
+    #[default]
+    Held,
+    /// As the wetted base grows, the contact line is handed on to the next
+    /// row of the cube-sphere's surface nodes: the surface is re-laid so
+    /// that the base is a whole number of rows whose faces are about as
+    /// large as the free surface's, with the geometry kept.
+    Relay,
+}
+
 /// Droplet mesh resolution presets (seed §4(b)).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -132,6 +147,7 @@ pub(crate) struct LiquidKeys {
     pub initial_velocity_m_per_s: [f64; 3],
     pub rezone_below_quality: Option<f64>,
     pub rezone_smoothing: Option<RezoneSmoothing>,
+    pub rezone_contact_line: Option<RezoneContactLine>,
 }
 
 /// `liquid.shape = "sphere"`.

@@ -29,7 +29,7 @@ pub use check::{fmt_num, limits};
 pub use error::SceneError;
 pub use plan::{
     preset_divisions, AdhesionPlan, Bodies, ElasticPlan, Frames, LiquidBody, LiquidMaterial, LiquidPlan, LoadPlan, MeshPreset, Output,
-    Plan, RezoneSmoothing, RigidSpherePlan, SubstratePlan, SurfaceStress, Wetting, MAX_MESH_FILE_BYTES,
+    Plan, RezoneContactLine, RezoneSmoothing, RigidSpherePlan, SubstratePlan, SurfaceStress, Wetting, MAX_MESH_FILE_BYTES,
 };
 
 use serde::{Deserialize, Serialize};
@@ -517,6 +517,40 @@ end_time_s = 1e-10
             msg.contains("liquid.rezone_below_quality") && msg.contains("nothing to wet"),
             "{msg}"
         );
+    }
+
+    #[test]
+    fn the_relayed_contact_line_needs_the_threshold_and_a_cube_sphere_drop() {
+        let with = |extra: &str| spreading().replace("bulk_modulus_pa = 2.2e9", &format!("bulk_modulus_pa = 2.2e9\n{extra}"));
+        let line = |text: &str| parse(text).unwrap().liquid().unwrap().rezone_contact_line;
+        assert_eq!(line(&spreading()), RezoneContactLine::Held);
+        let both = |s: &str| with(&format!("rezone_below_quality = 0.5\nrezone_contact_line = \"{s}\""));
+        assert_eq!(line(&both("relay")), RezoneContactLine::Relay);
+        assert_eq!(line(&both("held")), RezoneContactLine::Held);
+        let msg = parse(&both("slide")).unwrap_err().to_string();
+        assert!(
+            msg.contains("rezone_contact_line") && msg.contains("relay") && msg.contains("held"),
+            "{msg}"
+        );
+        let msg = parse(&with("rezone_contact_line = \"relay\"")).unwrap_err().to_string();
+        assert!(
+            msg.contains("liquid.rezone_contact_line") && msg.contains("liquid.rezone_below_quality"),
+            "{msg}"
+        );
+        // The rows it follows are those of an unperturbed cube-sphere.
+        let perturbed = both("relay").replace("mesh = \"mesh1\"", "mesh = \"mesh1\"\nl2_perturbation = 0.1");
+        let msg = parse(&perturbed).unwrap_err().to_string();
+        assert!(
+            msg.contains("liquid.rezone_contact_line") && msg.contains("l2_perturbation"),
+            "{msg}"
+        );
+        let tip = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/capillary-tip.toml")).unwrap();
+        let film = tip.replace(
+            "bulk_modulus_pa = 2.2e9",
+            "bulk_modulus_pa = 2.2e9\nrezone_below_quality = 0.5\nrezone_contact_line = \"relay\"",
+        );
+        let msg = parse(&film).unwrap_err().to_string();
+        assert!(msg.contains("liquid.rezone_contact_line") && msg.contains("film"), "{msg}");
     }
 
     #[test]

@@ -10,7 +10,7 @@ use crate::exchange::Role;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-pub use super::file::{MeshPreset, RezoneSmoothing};
+pub use super::file::{MeshPreset, RezoneContactLine, RezoneSmoothing};
 
 /// A validated scene. Build it with [`Plan::from_file`] (or
 /// [`Plan::from_toml_str`]); see the module docs of [`crate::scene`].
@@ -84,6 +84,8 @@ pub struct LiquidPlan {
     pub rezone_below_quality: Option<f64>,
     /// Where a rezone puts the nodes (`liquid.rezone_smoothing`).
     pub rezone_smoothing: RezoneSmoothing,
+    /// What a rezone does with the contact line (`liquid.rezone_contact_line`).
+    pub rezone_contact_line: RezoneContactLine,
 }
 
 /// The range of `liquid.rezone_below_quality`: a fresh cube-sphere drop
@@ -759,6 +761,32 @@ fn liquid(origin: &str, base_dir: &Path, mut table: toml::Table, gamma_gl: f64) 
             LiquidBody::File { path }
         }
     };
+    let rezone_contact_line = match (common.rezone_contact_line, common.rezone_below_quality, &body) {
+        (Some(_), None, _) => {
+            return Err(not_applicable(
+                "liquid.rezone_contact_line",
+                "liquid.rezone_below_quality is not set, so the mesh is never rezoned: set it (e.g. 0.5) or drop this key",
+            ))
+        }
+        (Some(RezoneContactLine::Relay), _, LiquidBody::Sphere { l2_perturbation, .. }) if *l2_perturbation != 0.0 => {
+            return Err(not_applicable(
+                "liquid.rezone_contact_line",
+                "\"relay\" follows the rows of an unperturbed cube-sphere drop: drop liquid.l2_perturbation or this key",
+            ))
+        }
+        (Some(RezoneContactLine::Relay), _, LiquidBody::Sphere { .. }) | (None | Some(RezoneContactLine::Held), ..) => {
+            common.rezone_contact_line.unwrap_or_default()
+        }
+        (Some(RezoneContactLine::Relay), ..) => {
+            return Err(not_applicable(
+                "liquid.rezone_contact_line",
+                &format!(
+                    "\"relay\" follows the rows of a cube-sphere drop (shape = \"sphere\"), not shape = \"{}\"",
+                    body.shape_name()
+                ),
+            ))
+        }
+    };
     Ok(LiquidPlan {
         body,
         center_m: magnitudes("liquid.center_m", common.center_m, hi, "m")?,
@@ -790,6 +818,7 @@ fn liquid(origin: &str, base_dir: &Path, mut table: toml::Table, gamma_gl: f64) 
             }
             (s, _) => s.unwrap_or_default(),
         },
+        rezone_contact_line,
     })
 }
 

@@ -1,0 +1,552 @@
+//! Handing the contact line on to the next row of surface nodes, so that it
+//! moves through the surface mesh (`liquid.rezone_contact_line = "relay"`).
+//!
+//! A Lagrangian drop spreads by stretching its wetted base: the LJ traction
+//! is normal to the solid, so the base slides on it, and on the default
+//! spreading drop the same 24 faces are wetted from 10 ps to 300 ps while
+//! they stretch from 14 to 197 nm² (README *The contact line does not cross
+//! the mesh*). The contact line, the edge of those faces, is a staircase on
+//! the cube-sphere's grid, and its elements are the worst of the mesh.
+//!
+//! A relay re-lays the surface so that the base is a whole number of the
+//! cube-sphere's rows: the bottom face of the cube and `k` rows of the side
+//! faces above it, whose top row is a closed loop of `4 n` regular nodes
+//! (each with one neighbour inside the base, one outside). The geometry
+//! stays where the flow put it:
+//! * the contact line's curve is the old line's nodes, their distance from
+//!   the base's centre fitted in the base plane by a Fourier series in the
+//!   azimuth up to [`LINE_FOURIER_MODES`]; the loop's nodes go onto it at
+//!   their reference azimuths (the equiangular cube-sphere spaces a side
+//!   row evenly in azimuth);
+//! * the base's other nodes fill the disc inside it, Laplacian-smoothed in
+//!   the plane (the bottom face's corners, the cube-sphere's valence-3
+//!   nodes, stay inside the base), at the old base's height there;
+//! * the free surface's nodes slide over the old free surface (its faces
+//!   as four triangles each), Laplacian-smoothed with the loop held; the
+//!   enclosed volume is then restored on the nodes far from the solid, as a
+//!   rezone does;
+//! * the interior follows by the scene's smoothing with the surface held,
+//!   and the state is remapped as by a rezone (`crate::rezone`).
+//!
+//! The number of rows follows the base's share of the surface area: `k`
+//! makes the base's share of the faces, `(n² + 4 n k) / 6 n²`, the nearest
+//! to its share of the area, so that base and free faces are about as
+//! large ([`CubeSphereRows::rows_for_share`]). A relay only adds rows (a
+//! receding line is not handed back) and needs at least one, so that the
+//! loop lies on the side faces and not on the bottom face's square rings,
+//! whose corners would be straight angles on a round line.
+
+use crate::rezone::{surface_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, SWEEP_TOLERANCE};
+use crate::solver::LiquidSolver;
+use crate::Vec3;
+use fem::{HexMesh, Quad};
+use std::f64::consts::FRAC_PI_4;
+
+/// Fourier modes of the contact line's radius against azimuth kept in the
+/// fit (0 to 4: the mean, a shift, an ellipse, and the cube-sphere's own
+/// four-fold pattern).
+pub const LINE_FOURIER_MODES: usize = 4;
+
+/// A face is on the base when it is at least this wetted (the contact
+/// line's rule, `crate::contact`).
+pub const BASE_WETTED_FRACTION: f64 = 0.5;
+
+/// The free surface's sweeps put nodes back onto the old surface every
+/// this many sweeps (in between they slide in their tangent planes).
+const PROJECT_EVERY: usize = 10;
+
+/// The surface rows of a cube-sphere drop: each surface node's lattice
+/// coordinates in its `(n + 1)³` block, recovered from the reference mesh
+/// (the equiangular map puts a surface node at `tan(pi xi / 4)` on the
+/// cube, `fem::generators::cube_sphere`).
+#[derive(Clone, Debug)]
+pub struct CubeSphereRows {
+    n: i64,
+    /// Lattice coordinates of the surface nodes; None inside the body.
+    lattice: Vec<Option<[i64; 3]>>,
+    /// The reference mesh's centre, m.
+    centre: Vec3,
+}
+
+/// Which face of the cube the drop rests on: the axis and whether it is the
+/// negative side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BottomFace {
+    axis: usize,
+    negative: bool,
+}
+
+impl CubeSphereRows {
+    /// The rows of `mesh` (reference positions), a cube-sphere with `n`
+    /// inner divisions; an error if a surface node is not where that mesh
+    /// puts it (a mesh file, an ellipsoid or a perturbed drop).
+    pub fn of(mesh: &HexMesh, faces: &[Quad], n: usize) -> Result<Self, String> {
+        let mut on_surface = vec![false; mesh.nodes.len()];
+        for f in faces {
+            for &a in &f.nodes {
+                on_surface[a] = true;
+            }
+        }
+        let count = on_surface.iter().filter(|&&s| s).count();
+        if count == 0 {
+            return Err("the mesh has no surface".into());
+        }
+        let centre = (0..mesh.nodes.len())
+            .filter(|&a| on_surface[a])
+            .map(|a| mesh.nodes[a])
+            .sum::<Vec3>()
+            / count as f64;
+        let half = n as f64 / 2.0;
+        let mut lattice = vec![None; mesh.nodes.len()];
+        for a in (0..mesh.nodes.len()).filter(|&a| on_surface[a]) {
+            let d = mesh.nodes[a] - centre;
+            let big = d.amax();
+            let mut l = [0i64; 3];
+            for i in 0..3 {
+                let xi = (d[i] / big).atan() / FRAC_PI_4;
+                let g = (xi + 1.0) * half;
+                if (g - g.round()).abs() > 1e-6 {
+                    return Err(format!(
+                        "surface node {a} is not on a cube-sphere's lattice of {n} divisions (coordinate {g:.6})"
+                    ));
+                }
+                l[i] = g.round() as i64;
+            }
+            lattice[a] = Some(l);
+        }
+        Ok(Self {
+            n: n as i64,
+            lattice,
+            centre,
+        })
+    }
+
+    /// The cube face that most of the `base` faces lie on (their nodes'
+    /// lattice coordinates); None without any.
+    pub fn bottom(&self, faces: &[Quad], base: &[bool]) -> Option<BottomFace> {
+        let mut votes = [0usize; 6];
+        for (f, _) in faces.iter().zip(base).filter(|(_, &b)| b) {
+            for (axis, pair) in votes.chunks_mut(2).enumerate() {
+                let l = f.nodes.map(|a| self.lattice[a].map_or(-1, |l| l[axis]));
+                if l.iter().all(|&c| c == 0) {
+                    pair[0] += 1;
+                } else if l.iter().all(|&c| c == self.n) {
+                    pair[1] += 1;
+                }
+            }
+        }
+        let (best, &most) = votes.iter().enumerate().max_by_key(|&(i, v)| (*v, usize::MAX - i))?;
+        (most > 0).then_some(BottomFace {
+            axis: best / 2,
+            negative: best % 2 == 0,
+        })
+    }
+
+    /// Twice each surface node's row above `bottom` (None inside the body):
+    /// from `-n` at the bottom face's centre through 0 on its edge, `2 u` on
+    /// the side faces' row `u`, to `3 n` at the top face's centre. A loop
+    /// of constant level on the side faces is one row of `4 n` nodes.
+    pub fn levels(&self, bottom: BottomFace) -> Vec<Option<i64>> {
+        let n = self.n;
+        let (t1, t2) = ((bottom.axis + 1) % 3, (bottom.axis + 2) % 3);
+        self.lattice
+            .iter()
+            .map(|l| {
+                l.map(|l| {
+                    let u = if bottom.negative { l[bottom.axis] } else { n - l[bottom.axis] };
+                    let ring = (2 * l[t1] - n).abs().max((2 * l[t2] - n).abs());
+                    if u == 0 {
+                        ring - n
+                    } else if u == n {
+                        3 * n - ring
+                    } else {
+                        2 * u
+                    }
+                })
+            })
+            .collect()
+    }
+
+    /// The reference azimuth of each node about `bottom`'s axis, rad, in
+    /// the frame of the cube's other two axes (0 for the axis itself).
+    fn azimuths(&self, xr: &[Vec3], bottom: BottomFace) -> Vec<f64> {
+        let (t1, t2) = ((bottom.axis + 1) % 3, (bottom.axis + 2) % 3);
+        xr.iter()
+            .map(|x| {
+                let d = x - self.centre;
+                if d[t1] == 0.0 && d[t2] == 0.0 {
+                    0.0
+                } else {
+                    d[t2].atan2(d[t1])
+                }
+            })
+            .collect()
+    }
+
+    /// The rows `k` whose base holds the share of the faces, `(n² + 4 n k)
+    /// / 6 n²`, nearest to `area_share` (the base's share of the surface
+    /// area), within 0 to `n - 1`.
+    pub fn rows_for_share(&self, area_share: f64) -> usize {
+        let n = self.n as f64;
+        let k = (area_share * 6.0 * n * n - n * n) / (4.0 * n);
+        k.round().clamp(0.0, n - 1.0) as usize
+    }
+
+    /// The highest row that `base` reaches (faces whose nodes all lie at or
+    /// below it), in rows above the bottom face; negative while it lies on
+    /// the bottom face; None without a base.
+    pub fn rows_reached(&self, faces: &[Quad], base: &[bool]) -> Option<i64> {
+        let levels = self.levels(self.bottom(faces, base)?);
+        faces
+            .iter()
+            .zip(base)
+            .filter(|(_, &b)| b)
+            .map(|(f, _)| f.nodes.iter().map(|&a| levels[a].unwrap_or(i64::MAX)).max().unwrap_or(0))
+            .max()
+            .map(|l| l.div_euclid(2))
+    }
+}
+
+/// The radius of a closed curve about a centre against azimuth: a least
+/// squares Fourier series through `(azimuth, radius)` samples.
+struct LineFit {
+    coefficients: Vec<f64>,
+}
+
+impl LineFit {
+    fn through(samples: &[(f64, f64)]) -> Option<Self> {
+        // Four samples or more per coefficient pair: a staircase of eight
+        // nodes is fitted by a circle and its shift only.
+        let modes = LINE_FOURIER_MODES.min(samples.len() / 8);
+        let columns = 1 + 2 * modes;
+        let basis = |phi: f64| {
+            let mut b = vec![1.0];
+            for m in 1..=modes {
+                b.push((m as f64 * phi).cos());
+                b.push((m as f64 * phi).sin());
+            }
+            b
+        };
+        let a = nalgebra::DMatrix::from_fn(samples.len(), columns, |i, j| basis(samples[i].0)[j]);
+        let r = nalgebra::DVector::from_iterator(samples.len(), samples.iter().map(|s| s.1));
+        let normal = a.transpose() * &a;
+        let c = normal.cholesky()?.solve(&(a.transpose() * r));
+        Some(Self {
+            coefficients: c.iter().copied().collect(),
+        })
+    }
+
+    fn radius(&self, phi: f64) -> f64 {
+        let mut r = self.coefficients[0];
+        for m in 1..=(self.coefficients.len() - 1) / 2 {
+            r += self.coefficients[2 * m - 1] * (m as f64 * phi).cos() + self.coefficients[2 * m] * (m as f64 * phi).sin();
+        }
+        r
+    }
+}
+
+/// The plane of the wetted base: a point, the unit normal towards the
+/// solid, and in-plane axes.
+struct BasePlane {
+    origin: Vec3,
+    normal: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+}
+
+impl BasePlane {
+    fn coords(&self, p: Vec3) -> (f64, f64, f64) {
+        let d = p - self.origin;
+        (d.dot(&self.e1), d.dot(&self.e2), d.dot(&self.normal))
+    }
+
+    fn point(&self, u: f64, v: f64, h: f64) -> Vec3 {
+        self.origin + self.e1 * u + self.e2 * v + self.normal * h
+    }
+}
+
+impl LiquidSolver {
+    /// Re-lays the surface so that the base is the bottom face and `rows`
+    /// side rows of the cube-sphere (module docs), with the interior placed
+    /// by `smoothing` and the state remapped; refused (state unchanged) if
+    /// the wetted faces reach beyond those rows, `rows` is 0, or the new
+    /// mesh would invert an element.
+    pub fn relay_contact_line(&mut self, cube: &CubeSphereRows, rows: usize, smoothing: RezoneSmoothing) -> RezoneReport {
+        let quality_before = self.min_scaled_jacobian();
+        let refused = RezoneReport {
+            quality_before,
+            quality_after: quality_before,
+            ..Default::default()
+        };
+        let Some((y, motion)) = self.relayed_surface(cube, rows) else {
+            return refused;
+        };
+        let mut y = y;
+        // The free surface's volume, then the interior with the surface held.
+        self.restore_enclosed_volume(&mut y, &motion);
+        let interior: Vec<Motion> = motion
+            .iter()
+            .map(|m| if matches!(m, Motion::Free) { Motion::Free } else { Motion::Held })
+            .collect();
+        let (y, sweeps) = self.smoothed_positions_from(y, &interior, smoothing);
+        RezoneReport {
+            relay_rows: rows,
+            ..self.take_positions(y, &motion, quality_before, sweeps, |_| true)
+        }
+    }
+
+    /// The surface positions of a relay to `rows` and each node's motion
+    /// (`Surface` on the free surface, `Held` on the base and the loop,
+    /// `Free` inside); None where the relay is refused.
+    fn relayed_surface(&self, cube: &CubeSphereRows, rows: usize) -> Option<(Vec<Vec3>, Vec<Motion>)> {
+        let x = &self.state.positions_m;
+        let faces = &self.model.faces;
+        let base = self.base_faces();
+        let bottom = cube.bottom(faces, &base)?;
+        let level = cube.levels(bottom);
+        let edge = 2 * rows as i64;
+        if rows == 0
+            || faces
+                .iter()
+                .zip(&base)
+                .any(|(f, &b)| b && f.nodes.iter().any(|&a| level[a].is_none_or(|l| l > edge)))
+        {
+            return None;
+        }
+        // The base plane: the wetted faces' area-weighted centroid and mean normal.
+        let (mut area_vector, mut centroid, mut area) = (Vec3::zeros(), Vec3::zeros(), 0.0);
+        for f in faces.iter().zip(&base).filter(|(_, &b)| b).map(|(f, _)| f) {
+            let q = f.nodes.map(|a| x[a]);
+            let av = (q[2] - q[0]).cross(&(q[3] - q[1])) * 0.5;
+            area_vector += av;
+            centroid += q.iter().sum::<Vec3>() / 4.0 * av.norm();
+            area += av.norm();
+        }
+        let normal = area_vector.try_normalize(0.0)?;
+        let (t1, t2) = ((bottom.axis + 1) % 3, (bottom.axis + 2) % 3);
+        let e1 = (Vec3::ith(t1, 1.0) - normal * normal[t1]).try_normalize(1e-6)?;
+        let e2 = (Vec3::ith(t2, 1.0) - normal * normal[t2] - e1 * e1[t2]).try_normalize(1e-6)?;
+        let plane = BasePlane {
+            origin: centroid / area,
+            normal,
+            e1,
+            e2,
+        };
+        // The contact line: nodes of both a base face and a free one.
+        let n = x.len();
+        let (mut on_base, mut on_free) = (vec![false; n], vec![false; n]);
+        for (f, &b) in faces.iter().zip(&base) {
+            for &a in &f.nodes {
+                if b {
+                    on_base[a] = true;
+                } else {
+                    on_free[a] = true;
+                }
+            }
+        }
+        let samples: Vec<(f64, f64)> = (0..n)
+            .filter(|&a| on_base[a] && on_free[a])
+            .map(|a| {
+                let (u, v, _) = plane.coords(x[a]);
+                (v.atan2(u), u.hypot(v))
+            })
+            .collect();
+        let line = LineFit::through(&samples)?;
+        let azimuth = cube.azimuths(&self.model.mesh.nodes, bottom);
+        let surface_nb = surface_neighbours(n, faces);
+        let shortest = self.shortest_reference_edge();
+        let tolerance = SWEEP_TOLERANCE * shortest;
+
+        // The base in the plane: the loop on the line, the rest inside by
+        // level (a first guess), then Laplacian sweeps in the plane.
+        let mut uv: Vec<[f64; 2]> = vec![[0.0; 2]; n];
+        let in_base = |a: usize| level[a].is_some_and(|l| l <= edge);
+        for a in (0..n).filter(|&a| in_base(a)) {
+            let l = level[a].expect("a base node is on the surface");
+            let r = line.radius(azimuth[a]) * (l + cube.n) as f64 / (edge + cube.n) as f64;
+            uv[a] = [r * azimuth[a].cos(), r * azimuth[a].sin()];
+        }
+        for _ in 0..crate::rezone::MAX_SWEEPS {
+            let mut change: f64 = 0.0;
+            for a in (0..n).filter(|&a| in_base(a) && level[a] != Some(edge)) {
+                let nb = &surface_nb[a];
+                let mean = nb.iter().fold([0.0; 2], |s, &b| [s[0] + uv[b][0], s[1] + uv[b][1]]);
+                let new = [mean[0] / nb.len() as f64, mean[1] / nb.len() as f64];
+                change = change.max((new[0] - uv[a][0]).hypot(new[1] - uv[a][1]));
+                uv[a] = new;
+            }
+            if change <= tolerance {
+                break;
+            }
+        }
+        // Heights from the old base (its faces as triangles over the plane).
+        let old_base: Vec<[[f64; 3]; 3]> = faces
+            .iter()
+            .zip(&base)
+            .filter(|(_, &b)| b)
+            .flat_map(|(f, _)| {
+                let q = f.nodes.map(|a| x[a]);
+                let c = q.iter().sum::<Vec3>() / 4.0;
+                (0..4).map(move |i| [c, q[i], q[(i + 1) % 4]])
+            })
+            .map(|t| {
+                t.map(|p| {
+                    let (u, v, h) = plane.coords(p);
+                    [u, v, h]
+                })
+            })
+            .collect();
+        let mut y = x.clone();
+        let mut motion = vec![Motion::Free; n];
+        for a in (0..n).filter(|&a| in_base(a)) {
+            y[a] = plane.point(uv[a][0], uv[a][1], height_over(&old_base, uv[a]));
+            motion[a] = Motion::Held;
+        }
+
+        // The free surface: slide over the old free faces with the loop held.
+        let free_faces: Vec<Quad> = faces.iter().zip(&base).filter(|(_, &b)| !b).map(|(f, _)| *f).collect();
+        let old_free = OldSurface::new(x, &free_faces);
+        let free: Vec<usize> = (0..n).filter(|&a| level[a].is_some_and(|l| l > edge)).collect();
+        let mut normal_at: Vec<Vec3> = vec![Vec3::zeros(); n];
+        let project = |y: &mut [Vec3], normal_at: &mut [Vec3]| {
+            for &a in &free {
+                let (p, nrm) = old_free.closest_with_normal(y[a]);
+                y[a] = p;
+                normal_at[a] = nrm;
+            }
+        };
+        project(&mut y, &mut normal_at);
+        for sweep in 1..=crate::rezone::MAX_SWEEPS {
+            let mut change: f64 = 0.0;
+            for &a in &free {
+                let nb = &surface_nb[a];
+                let mean = nb.iter().map(|&b| y[b]).sum::<Vec3>() / nb.len() as f64;
+                let d = mean - y[a];
+                let new = y[a] + d - normal_at[a] * normal_at[a].dot(&d);
+                change = change.max((new - y[a]).norm());
+                y[a] = new;
+            }
+            if sweep % PROJECT_EVERY == 0 || change <= tolerance {
+                project(&mut y, &mut normal_at);
+            }
+            if change <= tolerance {
+                break;
+            }
+        }
+        for &a in &free {
+            motion[a] = Motion::Surface(normal_at[a]);
+        }
+        Some((y, motion))
+    }
+
+    /// Which surface faces are on the base ([`BASE_WETTED_FRACTION`]), in face order.
+    pub fn base_faces(&self) -> Vec<bool> {
+        self.loads.wetting.iter().map(|w| w.w >= BASE_WETTED_FRACTION).collect()
+    }
+
+    /// The base's share of the surface area (0 for a drop that touches nothing).
+    pub fn base_area_share(&self) -> f64 {
+        let x = &self.state.positions_m;
+        let (mut base, mut all) = (0.0, 0.0);
+        for (f, b) in self.model.faces.iter().zip(self.base_faces()) {
+            let q = f.nodes.map(|a| x[a]);
+            let area = (q[2] - q[0]).cross(&(q[3] - q[1])).norm() * 0.5;
+            all += area;
+            if b {
+                base += area;
+            }
+        }
+        if all > 0.0 {
+            base / all
+        } else {
+            0.0
+        }
+    }
+
+    /// The shortest element edge of the reference mesh, m.
+    fn shortest_reference_edge(&self) -> f64 {
+        let xr = &self.model.mesh.nodes;
+        self.model
+            .mesh
+            .elements
+            .iter()
+            .flat_map(|e| fem::hex8::EDGES.map(|[i, j]| (xr[e[i]] - xr[e[j]]).norm()))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The height of the surface of `triangles` (plane coordinates `[u, v, h]`)
+/// over the in-plane point `p`: that of the triangle containing it, or
+/// outside them all that of the nearest point of their edges (a base is
+/// not extrapolated beyond its faces).
+fn height_over(triangles: &[[[f64; 3]; 3]], p: [f64; 2]) -> f64 {
+    let mut best = (f64::INFINITY, 0.0);
+    for t in triangles {
+        let [a, b, c] = *t;
+        let det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+        if det.abs() > f64::MIN_POSITIVE {
+            let l1 = ((p[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[1] - a[1])) / det;
+            let l2 = ((b[0] - a[0]) * (p[1] - a[1]) - (p[0] - a[0]) * (b[1] - a[1])) / det;
+            let l0 = 1.0 - l1 - l2;
+            if l0.min(l1).min(l2) >= 0.0 {
+                return l0 * a[2] + l1 * b[2] + l2 * c[2];
+            }
+        }
+        for (q, r) in [(a, b), (b, c), (c, a)] {
+            let (du, dv) = (r[0] - q[0], r[1] - q[1]);
+            let len2 = du * du + dv * dv;
+            let s = if len2 > 0.0 {
+                (((p[0] - q[0]) * du + (p[1] - q[1]) * dv) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = (q[0] + s * du - p[0]).hypot(q[1] + s * dv - p[1]);
+            if d < best.0 {
+                best = (d, q[2] + s * (r[2] - q[2]));
+            }
+        }
+    }
+    best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fem::generators::cube_sphere;
+
+    /// The levels are the cube-sphere's rows: `4 n` nodes on each side row,
+    /// square rings on the bottom and top faces, whichever face is the bottom.
+    #[test]
+    fn the_levels_are_the_cube_spheres_rows() {
+        let n = 6;
+        let mesh = cube_sphere(5e-9, n, 2);
+        let faces = mesh.boundary_quads();
+        let cube = CubeSphereRows::of(&mesh, &faces, n).unwrap();
+        for (axis, negative) in [(2, true), (0, false)] {
+            let levels = cube.levels(BottomFace { axis, negative });
+            let at = |l: i64| levels.iter().filter(|&&x| x == Some(l)).count();
+            assert_eq!(at(-(n as i64)), 1, "the bottom face's centre");
+            for u in 0..=n as i64 {
+                assert_eq!(at(2 * u), 4 * n, "side row {u}");
+            }
+            assert_eq!(at(-2), 4 * (n - 2), "the bottom face's second ring");
+            assert_eq!(at(3 * n as i64), 1, "the top face's centre");
+            assert_eq!(levels.iter().flatten().count(), 6 * n * n + 2);
+        }
+        // The bottom is the face the base lies on.
+        let base: Vec<bool> = faces.iter().map(|f| f.nodes.iter().all(|&a| mesh.nodes[a].x > 4.0e-9)).collect();
+        assert!(base.iter().any(|&b| b));
+        assert_eq!(cube.bottom(&faces, &base), Some(BottomFace { axis: 0, negative: false }));
+        assert!(
+            cube.rows_reached(&faces, &base).is_some_and(|r| r < 0),
+            "a cap within the bottom face"
+        );
+        // A base of the bottom face and two rows holds (n² + 8 n) / 6 n² of the faces.
+        let share = (n * n + 8 * n) as f64 / (6 * n * n) as f64;
+        assert_eq!(cube.rows_for_share(share), 2);
+        assert_eq!(cube.rows_for_share(0.0), 0);
+        assert_eq!(cube.rows_for_share(1.0), n - 1);
+        // A mesh that is not a cube-sphere of n divisions is refused.
+        assert!(CubeSphereRows::of(&mesh, &faces, n + 1).is_err());
+    }
+}
