@@ -35,6 +35,15 @@
 //! receding line is not handed back) and needs at least one, so that the
 //! loop lies on the side faces and not on the bottom face's square rings,
 //! whose corners would be straight angles on a round line.
+//!
+//! On the default spreading drop (README *Relaying the contact line*) the
+//! base is then laid with faces of the free surface's size (0.7-0.8 nm²
+//! against 5-7 nm² stretched) and the mesh stays fairer (smallest scaled
+//! Jacobian 0.26 at 200 ps against 0.10) on the same spreading curve to
+//! 1 %; the liquid's bulk substeps are 2-3 times shorter, as the rows
+//! handed to the base turn the sphere's radial shell layers upright. The
+//! 5 µm drop tangles before its base holds the first row, so no relay
+//! reaches it.
 
 use crate::rezone::{surface_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, SWEEP_TOLERANCE};
 use crate::solver::LiquidSolver;
