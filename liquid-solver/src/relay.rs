@@ -297,11 +297,55 @@ impl LiquidSolver {
             .iter()
             .map(|m| if matches!(m, Motion::Free) { Motion::Free } else { Motion::Held })
             .collect();
+        let surface = y.clone();
         let (y, sweeps) = self.smoothed_positions_from(y, &interior, smoothing);
+        let report = self.take_positions(y, &motion, quality_before, sweeps, |_| true);
+        if report.accepted {
+            return RezoneReport {
+                relay_rows: rows,
+                ..report
+            };
+        }
+        // Where the flattened drop's bottom layer has thinned below the
+        // base's shift in the plane, the smoothed interior crosses it; the
+        // interior carried with the surface's displacement keeps it.
+        let (y, sweeps) = self.carried_interior(surface, &interior);
         RezoneReport {
             relay_rows: rows,
             ..self.take_positions(y, &motion, quality_before, sweeps, |_| true)
         }
+    }
+
+    /// The interior nodes (`Free` in `motion`) displaced by the discrete
+    /// harmonic extension, over the current mesh's edges, of the displacement
+    /// that `y` gives the other nodes, and the sweeps taken.
+    fn carried_interior(&self, mut y: Vec<Vec3>, motion: &[Motion]) -> (Vec<Vec3>, usize) {
+        let x = &self.state.positions_m;
+        let mut nb: Vec<Vec<usize>> = vec![Vec::new(); x.len()];
+        for e in &self.model.mesh.elements {
+            for [i, j] in fem::hex8::EDGES {
+                nb[e[i]].push(e[j]);
+                nb[e[j]].push(e[i]);
+            }
+        }
+        for row in &mut nb {
+            row.sort_unstable();
+            row.dedup();
+        }
+        let tolerance = SWEEP_TOLERANCE * self.shortest_reference_edge();
+        for sweep in 1..=crate::rezone::MAX_SWEEPS {
+            let mut change: f64 = 0.0;
+            for a in (0..x.len()).filter(|&a| matches!(motion[a], Motion::Free) && !nb[a].is_empty()) {
+                let mean = nb[a].iter().map(|&b| y[b] - x[b]).sum::<Vec3>() / nb[a].len() as f64;
+                let new = x[a] + mean;
+                change = change.max((new - y[a]).norm());
+                y[a] = new;
+            }
+            if change <= tolerance {
+                return (y, sweep);
+            }
+        }
+        (y, crate::rezone::MAX_SWEEPS)
     }
 
     /// The surface positions of a relay to `rows` and each node's motion
