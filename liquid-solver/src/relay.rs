@@ -26,7 +26,12 @@
 //!   enclosed volume is then restored on the nodes far from the solid, as a
 //!   rezone does;
 //! * the interior follows by the scene's smoothing with the surface held,
-//!   and the state is remapped as by a rezone (`crate::rezone`).
+//!   and the state is remapped as by a rezone (`crate::rezone`); where that
+//!   interior would invert an element (on the 90 degree drop the bottom
+//!   layer has thinned to a hundredth of a nanometre, less than the base's
+//!   shift in the plane), it is carried instead with the surface's
+//!   displacement, harmonically extended over the current mesh, which keeps
+//!   the thin layer under the base it lies on.
 //!
 //! The number of rows follows the base's share of the surface area: `k`
 //! makes the base's share of the faces, `(n² + 4 n k) / 6 n²`, the nearest
