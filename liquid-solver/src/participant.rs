@@ -278,9 +278,9 @@ impl RezonePolicy {
     /// report of a rezone tried.
     pub fn apply(&mut self, solver: &mut LiquidSolver, cube: Option<&CubeSphereRows>) -> Option<RezoneReport> {
         if let (Some(rows_now), Some(cube)) = (self.relay_rows, cube) {
-            let share = solver.base_area_share();
-            let faces = solver.surface_faces();
             let base = solver.base_faces();
+            let share = solver.base_area_share(&base);
+            let faces = solver.surface_faces();
             let reached = cube.rows_reached(faces, &base).unwrap_or(0).max(0) as usize;
             let rows = cube.rows_for_share(share).max(reached);
             if rows >= 1 && rows > rows_now && share >= self.relay_after_share {

@@ -50,7 +50,7 @@
 //! 5 µm drop tangles before its base holds the first row, so no relay
 //! reaches it.
 
-use crate::rezone::{surface_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, SWEEP_TOLERANCE};
+use crate::rezone::{surface_neighbours, volume_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, SWEEP_TOLERANCE};
 use crate::solver::LiquidSolver;
 use crate::Vec3;
 use fem::{HexMesh, Quad};
@@ -326,17 +326,7 @@ impl LiquidSolver {
     /// that `y` gives the other nodes, and the sweeps taken.
     fn carried_interior(&self, mut y: Vec<Vec3>, motion: &[Motion]) -> (Vec<Vec3>, usize) {
         let x = &self.state.positions_m;
-        let mut nb: Vec<Vec<usize>> = vec![Vec::new(); x.len()];
-        for e in &self.model.mesh.elements {
-            for [i, j] in fem::hex8::EDGES {
-                nb[e[i]].push(e[j]);
-                nb[e[j]].push(e[i]);
-            }
-        }
-        for row in &mut nb {
-            row.sort_unstable();
-            row.dedup();
-        }
+        let nb = volume_neighbours(x.len(), &self.model.mesh.elements);
         let tolerance = SWEEP_TOLERANCE * self.shortest_reference_edge();
         for sweep in 1..=crate::rezone::MAX_SWEEPS {
             let mut change: f64 = 0.0;
@@ -502,34 +492,24 @@ impl LiquidSolver {
         self.loads.wetting.iter().map(|w| w.w >= BASE_WETTED_FRACTION).collect()
     }
 
-    /// The base's share of the surface area (0 for a drop that touches nothing).
-    pub fn base_area_share(&self) -> f64 {
+    /// The share of the surface area of the faces marked in `base` (in face
+    /// order, as [`Self::base_faces`] gives them; 0 for an empty surface).
+    pub fn base_area_share(&self, base: &[bool]) -> f64 {
         let x = &self.state.positions_m;
-        let (mut base, mut all) = (0.0, 0.0);
-        for (f, b) in self.model.faces.iter().zip(self.base_faces()) {
+        let (mut base_area, mut all) = (0.0, 0.0);
+        for (f, &b) in self.model.faces.iter().zip(base) {
             let q = f.nodes.map(|a| x[a]);
             let area = (q[2] - q[0]).cross(&(q[3] - q[1])).norm() * 0.5;
             all += area;
             if b {
-                base += area;
+                base_area += area;
             }
         }
         if all > 0.0 {
-            base / all
+            base_area / all
         } else {
             0.0
         }
-    }
-
-    /// The shortest element edge of the reference mesh, m.
-    fn shortest_reference_edge(&self) -> f64 {
-        let xr = &self.model.mesh.nodes;
-        self.model
-            .mesh
-            .elements
-            .iter()
-            .flat_map(|e| fem::hex8::EDGES.map(|[i, j]| (xr[e[i]] - xr[e[j]]).norm()))
-            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -606,5 +586,34 @@ mod tests {
         assert_eq!(cube.rows_for_share(1.0), n - 1);
         // A mesh that is not a cube-sphere of n divisions is refused.
         assert!(CubeSphereRows::of(&mesh, &faces, n + 1).is_err());
+    }
+
+    /// The carried interior (the relay's fallback) follows the surface's
+    /// displacement: a surface moved rigidly carries every interior node
+    /// the same way, and a surface left in place moves nothing.
+    #[test]
+    fn the_carried_interior_follows_the_surface() {
+        let mesh = cube_sphere(5e-9, 4, 2);
+        let s = LiquidSolver::new(mesh, crate::LiquidConfig::water()).unwrap();
+        let x = s.positions().to_vec();
+        let mut motion = vec![Motion::Free; x.len()];
+        for f in s.surface_faces() {
+            for &a in &f.nodes {
+                motion[a] = Motion::Held;
+            }
+        }
+        let shift = Vec3::new(0.3e-9, -0.2e-9, 0.1e-9);
+        let moved: Vec<Vec3> = x
+            .iter()
+            .zip(&motion)
+            .map(|(p, m)| if *m == Motion::Held { p + shift } else { *p })
+            .collect();
+        let (y, _) = s.carried_interior(moved, &motion);
+        let off = y.iter().zip(&x).map(|(p, q)| (p - q - shift).norm()).fold(0.0, f64::max);
+        // Measured: 1.7e-5 of the shift (the sweeps stop at 1e-6 of the
+        // shortest edge a sweep).
+        assert!(off < 1e-4 * shift.norm(), "interior off the rigid shift by {off:e} m");
+        let (still, _) = s.carried_interior(x.clone(), &motion);
+        assert_eq!(still, x);
     }
 }

@@ -239,6 +239,18 @@ impl LiquidSolver {
         report
     }
 
+    /// The shortest element edge of the reference mesh, m (the sweeps'
+    /// tolerance is a fraction of it).
+    pub(crate) fn shortest_reference_edge(&self) -> f64 {
+        let xr = &self.model.mesh.nodes;
+        self.model
+            .mesh
+            .elements
+            .iter()
+            .flat_map(|e| hex8::EDGES.map(|[i, j]| (xr[e[i]] - xr[e[j]]).norm()))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Which nodes may move, and how (module docs).
     fn rezone_motions(&self) -> Vec<Motion> {
         let x = &self.state.positions_m;
@@ -292,22 +304,9 @@ impl LiquidSolver {
         let mesh = &self.model.mesh;
         let (xr, x) = (&mesh.nodes, &self.state.positions_m);
         let n = x.len();
-        let mut volume_nb: Vec<Vec<usize>> = vec![Vec::new(); n];
-        let mut shortest = f64::INFINITY;
-        for e in &mesh.elements {
-            for [i, j] in hex8::EDGES {
-                let (a, b) = (e[i], e[j]);
-                volume_nb[a].push(b);
-                volume_nb[b].push(a);
-                shortest = shortest.min((xr[a] - xr[b]).norm());
-            }
-        }
-        for nb in volume_nb.iter_mut() {
-            nb.sort_unstable();
-            nb.dedup();
-        }
+        let volume_nb = volume_neighbours(n, &mesh.elements);
         let surface_nb = surface_neighbours(n, &self.model.faces);
-        let tolerance = SWEEP_TOLERANCE * shortest;
+        let tolerance = SWEEP_TOLERANCE * self.shortest_reference_edge();
         let offset: Vec<Vec3> = match smoothing {
             RezoneSmoothing::Affine => (0..n)
                 .map(|a| match motion[a] {
@@ -507,6 +506,22 @@ impl LiquidSolver {
         }
         Some((metric, v))
     }
+}
+
+/// Each node's neighbours along the element edges (sorted), of `n` nodes.
+pub(crate) fn volume_neighbours(n: usize, elements: &[[usize; 8]]) -> Vec<Vec<usize>> {
+    let mut nb: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for e in elements {
+        for [i, j] in hex8::EDGES {
+            nb[e[i]].push(e[j]);
+            nb[e[j]].push(e[i]);
+        }
+    }
+    for row in &mut nb {
+        row.sort_unstable();
+        row.dedup();
+    }
+    nb
 }
 
 /// Each node's neighbours along the edges of the surface `faces` (sorted;

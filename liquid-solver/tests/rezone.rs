@@ -266,7 +266,7 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
     let base = s.base_faces();
     let reached = cube.rows_reached(&faces, &base).unwrap();
     assert!(reached >= 1, "the flattened base reaches the side rows: {reached}");
-    let rows = cube.rows_for_share(s.base_area_share()).max(reached as usize);
+    let rows = cube.rows_for_share(s.base_area_share(&base)).max(reached as usize);
     let r = s.relay_contact_line(&cube, rows, RezoneSmoothing::Affine);
     assert!(r.accepted && r.quality_after > 0.0, "{r:?}");
     let y = s.positions().to_vec();
