@@ -9,7 +9,11 @@
 //! edges shared by a wetted and a free face; its nodes are the nodes of those
 //! edges. The edges come from the surface topology, built once.
 //!
-//! # Measures (the solid's plane near the drop: a point p0 and normal e)
+//! # Measures (against a plane: a point p0 and normal e)
+//!
+//! The participant measures against the plane of the liquid's base: the
+//! solid's plane near the wetted faces lifted by the plate law's equilibrium
+//! gap, where the wetted faces rest and below which the drop holds no volume.
 //!
 //! * `contact_angle_deg`: the apparent angle of the spherical cap fitted (linear
 //!   least squares, `|x - c|^2 = R^2`) to the surface nodes more than
@@ -32,7 +36,7 @@ use fem::Quad;
 use nalgebra::{Matrix4, Vector4};
 use std::collections::BTreeMap;
 
-/// Only nodes this far above the solid's plane enter the cap fit, m, at the
+/// Only nodes this far above the plane enter the cap fit, m, at the
 /// molecular scale (a coarse-grained law's eta times it): the apparent angle
 /// is that of the free surface away from the contact zone.
 pub const CAP_FIT_HEIGHT_M: f64 = 1e-9;

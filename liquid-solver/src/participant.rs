@@ -693,6 +693,19 @@ impl LiquidParticipant {
         near.or(nominal)
     }
 
+    /// The plane of the liquid's base, where the contact is measured: the
+    /// solid's plane ([`Self::plane`]) lifted by the truncated plate law's
+    /// equilibrium gap a0, at which a wetted face rests (0.19 nm for the
+    /// scenes' law). The drop's volume lies above it, so the cap fitted to
+    /// its free surface is compared with the cap of its volume on it; the
+    /// solid's own plane would tilt a sphere of radius R by about
+    /// a0 / (R sin(theta)) (1.2 degrees on the 5 nm drop at 50 degrees).
+    fn base_plane(&self) -> Option<(Vec3, Vec3)> {
+        let (p0, e) = self.plane()?;
+        let a0 = self.switch.as_ref().map_or(0.0, WettingSwitch::equilibrium_gap_m);
+        Some((p0 + e * a0, e))
+    }
+
     /// The probe tip's figures (the first partner is the sphere, a second
     /// its support plate): the sphere's share of the adhesion
     /// (`sphere_force`, N, on the liquid at the current positions) and of
@@ -905,7 +918,7 @@ impl Participant for LiquidParticipant {
             let (v, _, m) = crate::diagnostics::volume_moments(x, &self.solver.mesh().elements);
             o.insert("axial_deformation_m".into(), crate::diagnostics::axial_deformation(&m, v, axis));
         }
-        if let Some((p0, e)) = self.plane() {
+        if let Some((p0, e)) = self.base_plane() {
             let m = measure(x, faces, &self.edges, self.solver.face_wetting(), p0, e, self.cap_fit_height_m);
             o.insert("contact_angle_deg".into(), m.contact_angle_deg);
             o.insert("tilt_angle_deg".into(), m.tilt_angle_deg);

@@ -297,3 +297,83 @@ fn energy_only_falls_with_viscosity() {
     assert!(fall > 10.0 * QUADRATURE_DRIFT * e0.abs(), "the drop dissipates: fell {fall:e} J");
     assert!(climb <= QUADRATURE_DRIFT * e0.abs(), "climbed {climb:e} J");
 }
+
+/// A 50 degree cap resting on the plate at the law's equilibrium gap a0,
+/// meshed from a cube-sphere ball and read as a mesh file: the contact is
+/// measured from the liquid's base (the plate lifted by a0), so the
+/// observables give the cap's own angle, base radius and height. Measured
+/// from the plate itself the same sphere reads 53.6 degrees, a base radius
+/// 5.1 % and a height 13.9 % too large.
+#[test]
+fn the_contact_is_measured_from_the_liquids_base() {
+    let a0 = match &plan().bodies {
+        Bodies::Wetting { adhesion, .. } => interface::adhesion::WettingSwitch::new(&adhesion.law(Role::Liquid)).equilibrium_gap_m(),
+        _ => unreachable!("the scene wets a plate"),
+    };
+    let theta = 50f64.to_radians();
+    let b = 3.0e-9;
+    let rc = b / theta.sin();
+    let centre = Vec3::new(0.0, 0.0, a0 - rc * theta.cos());
+    // Each node of the unit ball goes along its ray from a point inside the
+    // cap: the upper hemisphere onto the cap's sphere (polar angle scaled to
+    // the cap's theta), the lower onto the base disc at z = a0.
+    let ball = fem::generators::cube_sphere(1.0, 4, 2);
+    let inside = Vec3::new(0.0, 0.0, a0 + 0.3 * (rc - rc * theta.cos()));
+    let nodes: Vec<Vec3> = ball
+        .nodes
+        .iter()
+        .map(|x| {
+            let s = x.norm();
+            if s < 1e-12 {
+                return inside;
+            }
+            let u = x / s;
+            let phi = u.y.atan2(u.x);
+            let surface = if u.z >= 0.0 {
+                let psi = u.z.clamp(-1.0, 1.0).acos() * theta / std::f64::consts::FRAC_PI_2;
+                centre + Vec3::new(psi.sin() * phi.cos(), psi.sin() * phi.sin(), psi.cos()) * rc
+            } else {
+                let beta = (-u.z).clamp(-1.0, 1.0).acos();
+                Vec3::new(b * beta.sin() * phi.cos(), b * beta.sin() * phi.sin(), a0)
+            };
+            inside + (surface - inside) * s.min(1.0)
+        })
+        .collect();
+    let mut msh = format!(
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 {n} 1 {n}\n3 1 0 {n}\n",
+        n = nodes.len()
+    );
+    for k in 1..=nodes.len() {
+        msh += &format!("{k}\n");
+    }
+    for p in &nodes {
+        msh += &format!("{:.17e} {:.17e} {:.17e}\n", p.x, p.y, p.z);
+    }
+    let e = ball.elements.len();
+    msh += &format!("$EndNodes\n$Elements\n1 {e} 1 {e}\n3 1 5 {e}\n");
+    for (k, h) in ball.elements.iter().enumerate() {
+        let tags: Vec<String> = h.iter().map(|n| (n + 1).to_string()).collect();
+        msh += &format!("{} {}\n", k + 1, tags.join(" "));
+    }
+    msh += "$EndElements\n";
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("cap.msh"), msh).unwrap();
+    let scene = SCENE
+        .replace(
+            "shape = \"sphere\"\nradius_m = 3.0e-9\ncenter_m = [0.0, 0.0, 3.32e-9]\ndivisions = [4, 2]\n",
+            "shape = \"file\"\nmesh_file = \"cap.msh\"\n",
+        )
+        .replace("gamma_w_n_per_m = 0.0728", "target_contact_angle_deg = 50.0");
+    let plan = Plan::from_toml_str(&scene, "cap-on-plate", dir.path()).unwrap();
+    let o = LiquidParticipant::from_plan(&plan).unwrap().observables();
+    let apex = rc - rc * theta.cos();
+    println!(
+        "a0 {a0:.4e} m: angle {:.6} deg, base radius {:.6e} m (cap {b:e}), apex {:.6e} m (cap {apex:.6e})",
+        o["contact_angle_deg"], o["base_radius_m"], o["apex_height_m"]
+    );
+    // The nodes above the fit height lie on the cap's sphere: the fit is
+    // exact to round-off, so a millidegree and 1e-6 hold it.
+    assert!((o["contact_angle_deg"] - 50.0).abs() < 1e-3, "{}", o["contact_angle_deg"]);
+    assert!((o["base_radius_m"] / b - 1.0).abs() < 1e-6, "{}", o["base_radius_m"]);
+    assert!((o["apex_height_m"] / apex - 1.0).abs() < 1e-6, "{}", o["apex_height_m"]);
+}
