@@ -16,8 +16,8 @@ use serde::Serialize;
 /// Scaled Jacobian below which the liquid mesh is about to tangle. The
 /// freshly built drops start at 0.75 (mesh 1); the default spreading run
 /// ends its 20 ps at 0.36 and passes 0.2 at 33 ps on its way to 1 ns;
-/// `equilibrium-50` passes 0.2 at 43 ps and reaches
-/// 0.06 by 50 ps, and the 5 um drop passes it at 0.12 us (on mesh 2 at
+/// `equilibrium-50` without its rezone and relay passes 0.2 at 43 ps and
+/// reaches 0.06 by 50 ps (with them it stays above 0.24), and the 5 um drop passes it at 0.12 us (on mesh 2 at
 /// 0.06 us), in the elements at the bottom corners of the cube-sphere
 /// (README *The micrometre droplet*).
 pub const TANGLING_WARNING: f64 = 0.2;

@@ -119,7 +119,8 @@ fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
 
 /// `liquid.rezone_contact_line = "relay"` through the user's path: a coarse
 /// cube-sphere drop (6 divisions, 3 layers) spreading at 50 degrees on the
-/// rigid plate of `scenes/equilibrium-50.toml`, at the automatic step, over
+/// rigid plate of `scenes/equilibrium-50.toml` (which relays its contact
+/// line), at the automatic step, over
 /// iceoryx2 and in one process. The two agree bit for bit; the base is
 /// handed on to the bottom face and one side row at 59.2 ps (measured), so
 /// the contact line becomes that row's 24 edges (from 8: the base had been
@@ -130,14 +131,14 @@ fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
 fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     let d = scratch("relay");
     let text = std::fs::read_to_string(repo().join("scenes/equilibrium-50.toml")).unwrap();
-    let edits = [
-        ("mesh = \"mesh1\"", "divisions = [6, 3]"),
-        (
-            "bulk_modulus_pa = 2.2e9",
-            "bulk_modulus_pa = 2.2e9\nrezone_below_quality = 0.5\nrezone_smoothing = \"affine\"\nrezone_contact_line = \"relay\"",
-        ),
-        ("dt_s = 2.0e-14", "dt_s = \"auto\""),
-    ];
+    for key in [
+        "rezone_below_quality = 0.5",
+        "rezone_smoothing = \"affine\"",
+        "rezone_contact_line = \"relay\"",
+    ] {
+        assert!(text.contains(key), "the scene relays its contact line: {key}");
+    }
+    let edits = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
     let mut scene_text = text.clone();
     for (from, to) in edits {
         assert!(scene_text.contains(from), "the scene changed: {from}");

@@ -1,0 +1,59 @@
+//! The 50 degree drop at rest on the rigid plate, as the user runs it
+//! (`scenes/equilibrium-50.toml`: mesh 1, its contact line relayed through
+//! the mesh, 300 ps; 15 000 steps, four to six minutes on two cores, so
+//! ignored by default). Run it with
+//!
+//! ```text
+//! cargo test --release -p tests --test equilibrium -- --ignored
+//! ```
+//!
+//! It holds the README's figures against the spherical cap of the drop's
+//! volume at 50 degrees, measured from the liquid's base: the angle
+//! (50.18 degrees), the base radius (+1.2 %) and the apex height (+1.6 %),
+//! with margins inside the issue's bars (2 degrees, 3 %), and that the drop
+//! rests (kinetic energy and contact radius over the last 50 ps).
+
+use tests::*;
+
+#[test]
+#[ignore = "the 50 degree equilibrium scene in full: 15 000 steps (minutes)"]
+fn the_50_degree_drop_rests_on_its_cap() {
+    let d = scratch("equilibrium-50");
+    let out = d.join("run");
+    run_scene(
+        &repo().join("scenes/equilibrium-50.toml"),
+        &out,
+        &["--in-process", "--threads", "2"],
+    );
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let w = &s["wetting"];
+    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
+    println!(
+        "angle {:.3} deg ({:+.3}), base radius {:.4e} m ({:+.2} %), apex {:.4e} m ({:+.2} %)",
+        f("contact_angle_deg"),
+        f("angle_error_deg"),
+        f("base_radius_m"),
+        100.0 * f("base_radius_error_rel"),
+        f("apex_height_m"),
+        100.0 * f("apex_height_error_rel")
+    );
+    assert_eq!(f("target_angle_deg"), 50.0);
+    // Measured: +0.18 degrees, +1.21 % and +1.56 %.
+    assert!(f("angle_error_deg").abs() < 0.6, "{w}");
+    assert!(f("base_radius_error_rel").abs() < 0.02, "{w}");
+    assert!(f("apex_height_error_rel").abs() < 0.025, "{w}");
+    assert!(s["liquid_mesh"]["relays"].as_u64().unwrap_or(0) >= 3, "{s}");
+    // At rest: over the last 50 ps the kinetic energy stays below 1e-21 J
+    // (measured 1.8e-22 to 2.2e-22 J; 1.5e-19 J at 100 ps) and the contact
+    // radius within 0.5 % (measured 0.12 %).
+    let (h, rows) = observables_csv(&out);
+    let c = |n: &str| column(&h, n);
+    let last: Vec<&Vec<f64>> = rows.iter().filter(|r| r[c("time_s")] >= 2.5e-10 - 1e-15).collect();
+    assert!(last.len() >= 3, "{} rows from 250 ps", last.len());
+    let kinetic = last.iter().map(|r| r[c("liquid.kinetic_energy_j")]).fold(0.0, f64::max);
+    let radii: Vec<f64> = last.iter().map(|r| r[c("liquid.contact_radius_m")]).collect();
+    let spread = radii.iter().copied().fold(f64::NEG_INFINITY, f64::max) / radii.iter().copied().fold(f64::INFINITY, f64::min) - 1.0;
+    println!("from 250 ps: kinetic energy up to {kinetic:.2e} J, contact radius within {spread:.2e}");
+    assert!(kinetic < 1e-21, "kinetic energy {kinetic:e} J");
+    assert!(spread < 5e-3, "contact radius moves by {spread:e}");
+}
