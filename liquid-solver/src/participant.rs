@@ -49,8 +49,9 @@
 //! the adhesion and wetting forces at the current positions against the
 //! last partner (what a serial solid step evaluates too, so the two sides
 //! compare action with reaction), the contact measures of
-//! [`crate::contact`] against the solid's plane, the stable step and, for a
-//! rigid plate, the energy ledger (kinetic, bulk, surface, adhesion).
+//! [`crate::contact`] against the liquid's base (the solid's plane lifted
+//! by the equilibrium gap), the stable step and, for a rigid plate, the
+//! energy ledger (kinetic, bulk, surface, adhesion).
 
 use crate::build::LiquidBuild;
 use crate::capillarity::FaceWetting;
@@ -204,7 +205,7 @@ pub struct LiquidParticipant {
     /// The axis of an l = 2 shape perturbation, for the axial deformation
     /// observable (the oscillating drop's signal); None for an unperturbed drop.
     deformation_axis: Option<Vec3>,
-    /// Only surface nodes this far above the solid's plane enter the cap
+    /// Only surface nodes this far above the liquid's base enter the cap
     /// fit, m ([`CAP_FIT_HEIGHT_M`] times the coarse-graining factor).
     cap_fit_height_m: f64,
     /// When to rezone the mesh (`liquid.rezone_below_quality`); None: never.
