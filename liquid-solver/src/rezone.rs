@@ -423,7 +423,8 @@ impl LiquidSolver {
     /// the point clamped into it.
     fn locate(&self, x: &[Vec3], p: Vec3, seeds: &[usize]) -> (usize, [f64; 3]) {
         let elements = &self.model.mesh.elements;
-        let mut visited: Vec<usize> = seeds.to_vec();
+        // Membership only; the frontiers keep the order of discovery.
+        let mut visited: std::collections::HashSet<usize> = seeds.iter().copied().collect();
         let mut frontier = seeds.to_vec();
         let mut best = (f64::INFINITY, seeds[0], [0.0; 3]);
         for _ring in 0..3 {
@@ -443,8 +444,7 @@ impl LiquidSolver {
                 for &a in &elements[e] {
                     for &slot in self.model.node_elements.row(a) {
                         let k = slot as usize / 8;
-                        if !visited.contains(&k) {
-                            visited.push(k);
+                        if visited.insert(k) {
                             next.push(k);
                         }
                     }
@@ -544,54 +544,179 @@ pub(crate) fn surface_neighbours(n: usize, faces: &[fem::Quad]) -> Vec<Vec<usize
 
 /// The surface before a rezone, as four triangles per face (two corners
 /// and the face's centre), for putting moved surface nodes back onto it.
+///
+/// A query returns the closest point over all triangles, the first
+/// triangle in order among equally close ones. The triangles are binned by
+/// their first corner (the face centre) on a grid, and the search visits
+/// the cells in growing shells about the point, leaving out any triangle
+/// that lies farther than the best so far by its centre's distance less its
+/// reach: the answer is the full scan's to the bit, at a few dozen
+/// triangles a query (on mesh 2 the relay's sliding free surface had spent
+/// 45 s per relay scanning every triangle).
 pub(crate) struct OldSurface {
     triangles: Vec<[Vec3; 3]>,
-    centres: Vec<Vec3>,
-    /// Largest distance from a triangle's first corner (the face centre) to
-    /// its others, m.
-    reach: f64,
+    /// Each triangle's largest distance from its first corner to the
+    /// others, m.
+    reach: Vec<f64>,
+    /// The largest of `reach`, m.
+    max_reach: f64,
+    grid: CentreGrid,
 }
 
 impl OldSurface {
     pub(crate) fn new(x: &[Vec3], faces: &[fem::Quad]) -> Self {
         let mut triangles = Vec::with_capacity(4 * faces.len());
-        let mut reach: f64 = 0.0;
         for f in faces {
             let q = f.nodes.map(|n| x[n]);
             let c = q.iter().sum::<Vec3>() / 4.0;
             for i in 0..4 {
-                let t = [c, q[i], q[(i + 1) % 4]];
-                reach = reach.max((t[1] - c).norm()).max((t[2] - c).norm());
-                triangles.push(t);
+                triangles.push([c, q[i], q[(i + 1) % 4]]);
             }
         }
-        let centres = triangles.iter().map(|t| t[0]).collect();
-        Self { triangles, centres, reach }
+        let reach: Vec<f64> = triangles.iter().map(|t| (t[1] - t[0]).norm().max((t[2] - t[0]).norm())).collect();
+        let max_reach = reach.iter().copied().fold(0.0, f64::max);
+        // Cells of twice the median reach: a few triangles each.
+        let mut sorted = reach.clone();
+        sorted.sort_unstable_by(f64::total_cmp);
+        let cell = 2.0 * sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+        let centres: Vec<Vec3> = triangles.iter().map(|t| t[0]).collect();
+        let grid = CentreGrid::new(&centres, cell);
+        Self {
+            triangles,
+            reach,
+            max_reach,
+            grid,
+        }
     }
 
-    /// The closest point of the surface to `p` (faces whose centre lies
-    /// within the distance to the nearest centre plus twice the reach).
+    /// The closest point of the surface to `p`.
     pub(crate) fn closest(&self, p: Vec3) -> Vec3 {
         self.closest_with_normal(p).0
     }
 
-    /// [`Self::closest`] and the unit normal of the triangle it lies on.
+    /// [`Self::closest`] and the unit normal of the triangle it lies on
+    /// (`p` and a zero normal for an empty surface or a point that is not
+    /// finite).
     pub(crate) fn closest_with_normal(&self, p: Vec3) -> (Vec3, Vec3) {
-        let nearest = self.centres.iter().map(|c| (c - p).norm()).fold(f64::INFINITY, f64::min);
-        let radius = nearest + 2.0 * self.reach;
-        let mut best = (f64::INFINITY, p, Vec3::zeros());
-        for (t, c) in self.triangles.iter().zip(&self.centres) {
-            if (c - p).norm() > radius {
-                continue;
+        // (squared distance, triangle, closest point)
+        let mut best: (f64, usize, Vec3) = (f64::INFINITY, usize::MAX, p);
+        if !p.iter().all(|c| c.is_finite()) {
+            return (p, Vec3::zeros());
+        }
+        let start = self.grid.cell_of(p);
+        let outside = self.grid.outside(p);
+        for r in 0..=self.grid.largest_shell() {
+            for cell in self.grid.shell(start, r) {
+                for &t in &self.grid.bins[cell] {
+                    let tri = &self.triangles[t];
+                    // No point of the triangle is nearer than this; a
+                    // triangle strictly farther than the best cannot be it.
+                    let lower = (tri[0] - p).norm() - self.reach[t];
+                    if lower > 0.0 && lower * lower > best.0 * (1.0 + 1e-9) {
+                        continue;
+                    }
+                    let q = closest_on_triangle(p, tri);
+                    let d = (q - p).norm_squared();
+                    if d < best.0 || (d == best.0 && t < best.1) {
+                        best = (d, t, q);
+                    }
+                }
             }
-            let q = closest_on_triangle(p, t);
-            let d = (q - p).norm_squared();
-            if d < best.0 {
-                let normal = (t[1] - t[0]).cross(&(t[2] - t[0])).try_normalize(0.0).unwrap_or_default();
-                best = (d, q, normal);
+            // Centres in shell r + 1 and beyond lie at least r cells away.
+            let beyond = r as f64 * self.grid.cell - outside - self.max_reach;
+            if beyond > 0.0 && beyond * beyond > best.0 * (1.0 + 1e-9) {
+                break;
             }
         }
-        (best.1, best.2)
+        if best.1 == usize::MAX {
+            return (p, Vec3::zeros());
+        }
+        let t = &self.triangles[best.1];
+        let normal = (t[1] - t[0]).cross(&(t[2] - t[0])).try_normalize(0.0).unwrap_or_default();
+        (best.2, normal)
+    }
+}
+
+/// Most cells along a side of [`CentreGrid`].
+const GRID_CELLS_PER_AXIS: f64 = 64.0;
+
+/// Points binned on a grid of cubes of side `cell` (m) from the points'
+/// lower corner, searched in shells of cells about a query.
+struct CentreGrid {
+    origin: Vec3,
+    cell: f64,
+    /// Cells along each axis.
+    dims: [i64; 3],
+    /// The points of each cell (x fastest), in index order.
+    bins: Vec<Vec<usize>>,
+}
+
+impl CentreGrid {
+    fn new(points: &[Vec3], cell: f64) -> Self {
+        let lo = points.iter().fold(Vec3::repeat(f64::INFINITY), |m, p| m.inf(p));
+        let hi = points.iter().fold(Vec3::repeat(f64::NEG_INFINITY), |m, p| m.sup(p));
+        // At most GRID_CELLS_PER_AXIS cells along the longest side (any
+        // side gives the same answers), and cells at all for a point-like set.
+        let extent = (hi - lo).amax();
+        let cell = if extent.is_finite() {
+            cell.max(extent / GRID_CELLS_PER_AXIS)
+        } else {
+            cell
+        };
+        let cell = if cell > 0.0 && cell.is_finite() { cell } else { 1.0 };
+        let dims = if points.is_empty() {
+            [1; 3]
+        } else {
+            [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cell).floor() as i64 + 1).max(1))
+        };
+        let mut grid = Self {
+            origin: if points.is_empty() { Vec3::zeros() } else { lo },
+            cell,
+            dims,
+            bins: vec![Vec::new(); (dims[0] * dims[1] * dims[2]) as usize],
+        };
+        for (i, p) in points.iter().enumerate() {
+            let b = grid.index(grid.cell_of(*p));
+            grid.bins[b].push(i);
+        }
+        grid
+    }
+
+    /// The cell holding `p`, clamped into the grid.
+    fn cell_of(&self, p: Vec3) -> [i64; 3] {
+        [0, 1, 2].map(|k| (((p[k] - self.origin[k]) / self.cell).floor() as i64).clamp(0, self.dims[k] - 1))
+    }
+
+    fn index(&self, c: [i64; 3]) -> usize {
+        ((c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]) as usize
+    }
+
+    /// How far `p` lies outside the grid's box along its worst axis, m (the
+    /// clamped cell hides it).
+    fn outside(&self, p: Vec3) -> f64 {
+        (0..3)
+            .map(|k| {
+                let (lo, hi) = (self.origin[k], self.origin[k] + self.dims[k] as f64 * self.cell);
+                (lo - p[k]).max(p[k] - hi).max(0.0)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The shell that holds every cell from any start.
+    fn largest_shell(&self) -> i64 {
+        *self.dims.iter().max().expect("three axes")
+    }
+
+    /// The bins at Chebyshev distance `r` from cell `c`, inside the grid.
+    fn shell(&self, c: [i64; 3], r: i64) -> impl Iterator<Item = usize> + '_ {
+        let range = move |k: usize| (c[k] - r).max(0)..=(c[k] + r).min(self.dims[k] - 1);
+        range(2).flat_map(move |z| {
+            range(1).flat_map(move |y| {
+                range(0)
+                    .filter(move |&x| (x - c[0]).abs().max((y - c[1]).abs()).max((z - c[2]).abs()) == r)
+                    .map(move |x| self.index([x, y, z]))
+            })
+        })
     }
 }
 
@@ -694,5 +819,50 @@ mod tests {
         eprintln!("largest shift / shortest deformed edge: affine {by_affine:e}, positions {by_positions:e}");
         assert!(by_affine < 1e-10, "affine smoothing moved an affine mesh by {by_affine:e}");
         assert!(by_positions > 1.0, "positions smoothing moved it by only {by_positions:e}");
+    }
+
+    /// The grid's answer is the scan over every triangle's, to the bit:
+    /// points on, inside, near and far outside a sheared drop's surface
+    /// (a flattened cube-sphere, faces of unequal size).
+    #[test]
+    fn the_binned_surface_answers_as_the_full_scan() {
+        let mesh = cube_sphere(5e-9, 6, 3);
+        let x: Vec<Vec3> = mesh
+            .nodes
+            .iter()
+            .map(|p| Vec3::new(p.x * 1.6 + 0.3 * p.z, p.y * 1.2, p.z * 0.5))
+            .collect();
+        let faces = mesh.boundary_quads();
+        let s = OldSurface::new(&x, &faces);
+        // The scan over every triangle: the first of the closest.
+        let scan = |p: Vec3| {
+            let mut best = (f64::INFINITY, p, Vec3::zeros());
+            for t in &s.triangles {
+                let q = closest_on_triangle(p, t);
+                let d = (q - p).norm_squared();
+                if d < best.0 {
+                    best = (d, q, (t[1] - t[0]).cross(&(t[2] - t[0])).try_normalize(0.0).unwrap_or_default());
+                }
+            }
+            (best.1, best.2)
+        };
+        // A fixed pseudo-random sequence (an LCG) of points about the drop.
+        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut unit = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut points: Vec<Vec3> = x.iter().step_by(7).copied().collect();
+        for scale in [0.3e-9, 3e-9, 12e-9, 60e-9] {
+            for _ in 0..200 {
+                points.push(Vec3::new(unit(), unit(), unit()) * scale);
+            }
+        }
+        for p in points {
+            let (a, b) = (s.closest_with_normal(p), scan(p));
+            assert!(a.0 == b.0 && a.1 == b.1, "{p:?}: grid {a:?}, scan {b:?}");
+        }
     }
 }
