@@ -185,6 +185,34 @@ pub fn read_msh(path: impl AsRef<Path>) -> Result<HexMesh, GmshError> {
     parse_msh_bytes(&bytes, &file)
 }
 
+/// The text of a Gmsh 4.1 ASCII file holding `elements` (8-node hexahedra,
+/// Gmsh type 5, node order as [`crate::hex8`]) over `nodes` (m): one volume
+/// entity, node tags `1..=nodes.len()` in order, no physical groups.
+/// Coordinates are written in Rust's shortest round-trip form, so
+/// [`parse_msh`] reads back the same numbers. Nothing is checked: a tangled
+/// element is written as it is (the reader refuses it).
+pub fn msh_ascii(nodes: &[Vec3], elements: &[[usize; 8]]) -> String {
+    use std::fmt::Write as _;
+    let (n, e) = (nodes.len(), elements.len());
+    let mut t = format!("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 {n} 1 {n}\n3 1 0 {n}\n");
+    for k in 1..=n {
+        let _ = writeln!(t, "{k}");
+    }
+    for p in nodes {
+        let _ = writeln!(t, "{:e} {:e} {:e}", p.x, p.y, p.z);
+    }
+    let _ = write!(t, "$EndNodes\n$Elements\n1 {e} 1 {e}\n3 1 5 {e}\n");
+    for (k, h) in elements.iter().enumerate() {
+        let _ = write!(t, "{}", k + 1);
+        for a in h {
+            let _ = write!(t, " {}", a + 1);
+        }
+        t.push('\n');
+    }
+    t.push_str("$EndElements\n");
+    t
+}
+
 /// Parses the text of a Gmsh 4.1 ASCII mesh; `file` names it in errors.
 pub fn parse_msh(text: &str, file: &str) -> Result<HexMesh, GmshError> {
     parse_msh_bytes(text.as_bytes(), file)
@@ -807,6 +835,15 @@ mod tests {
         assert_eq!(m.node_sets["corner"], vec![0]);
         assert_eq!(m.node_sets["physical_1_3"], vec![0, 1]);
         assert_eq!(m.node_sets["body"].len(), 12);
+    }
+
+    /// What [`msh_ascii`] writes reads back as the same mesh, to the bit.
+    #[test]
+    fn written_meshes_read_back_exactly() {
+        let m = crate::generators::cube_sphere(5e-9, 4, 2);
+        let back = parse_msh(&msh_ascii(&m.nodes, &m.elements), "written.msh").unwrap();
+        assert_eq!(back.nodes, m.nodes);
+        assert_eq!(back.elements, m.elements);
     }
 
     #[test]

@@ -598,11 +598,11 @@ impl OldSurface {
     /// (`p` and a zero normal for an empty surface or a point that is not
     /// finite).
     pub(crate) fn closest_with_normal(&self, p: Vec3) -> (Vec3, Vec3) {
-        // (squared distance, triangle, closest point)
-        let mut best: (f64, usize, Vec3) = (f64::INFINITY, usize::MAX, p);
         if !p.iter().all(|c| c.is_finite()) {
             return (p, Vec3::zeros());
         }
+        // (squared distance, triangle, closest point)
+        let mut best: (f64, usize, Vec3) = (f64::INFINITY, usize::MAX, p);
         let start = self.grid.cell_of(p);
         let outside = self.grid.outside(p);
         for r in 0..=self.grid.largest_shell() {

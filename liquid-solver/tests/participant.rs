@@ -339,23 +339,7 @@ fn the_contact_is_measured_from_the_liquids_base() {
             inside + (surface - inside) * s.min(1.0)
         })
         .collect();
-    let mut msh = format!(
-        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 {n} 1 {n}\n3 1 0 {n}\n",
-        n = nodes.len()
-    );
-    for k in 1..=nodes.len() {
-        msh += &format!("{k}\n");
-    }
-    for p in &nodes {
-        msh += &format!("{:.17e} {:.17e} {:.17e}\n", p.x, p.y, p.z);
-    }
-    let e = ball.elements.len();
-    msh += &format!("$EndNodes\n$Elements\n1 {e} 1 {e}\n3 1 5 {e}\n");
-    for (k, h) in ball.elements.iter().enumerate() {
-        let tags: Vec<String> = h.iter().map(|n| (n + 1).to_string()).collect();
-        msh += &format!("{} {}\n", k + 1, tags.join(" "));
-    }
-    msh += "$EndElements\n";
+    let msh = fem::gmsh::msh_ascii(&nodes, &ball.elements);
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("cap.msh"), msh).unwrap();
     let scene = SCENE

@@ -148,17 +148,7 @@ fn broken_gmsh_meshes_are_refused_by_scene_check() {
         .replace("mesh = \"mesh1\"", "mesh_file = \"cube.msh\"");
     let s = write_scene(&d, "cube.toml", &text);
     // One 1 nm hexahedron in Gmsh 4.1 ASCII; `nodes` are its eight corners.
-    let msh = |nodes: [[f64; 3]; 8]| {
-        let mut t = String::from("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 8 1 8\n3 1 0 8\n");
-        for k in 1..=8 {
-            t.push_str(&format!("{k}\n"));
-        }
-        for p in nodes {
-            t.push_str(&format!("{:e} {:e} {:e}\n", p[0], p[1], p[2]));
-        }
-        t.push_str("$EndNodes\n$Elements\n1 1 1 1\n3 1 5 1\n1 1 2 3 4 5 6 7 8\n$EndElements\n");
-        t
-    };
+    let msh = |nodes: [[f64; 3]; 8]| fem::gmsh::msh_ascii(&nodes.map(fem::Vec3::from), &[[0, 1, 2, 3, 4, 5, 6, 7]]);
     let n = 1e-9;
     let cube = [
         [0.0, 0.0, 0.0],
