@@ -384,6 +384,19 @@ impl DropletMesh {
     }
 }
 
+/// The radial columns of [`cube_sphere`] with `n` inner divisions and `m`
+/// radial layers: for each surface point, its `m + 1` node ids from the
+/// inner block's surface (layer 0) out to the sphere (layer `m`). The
+/// generator puts layer `l` of a column at `l / m` of the straight segment
+/// between its ends.
+pub fn cube_sphere_columns(n: usize, m: usize) -> Vec<Vec<usize>> {
+    let lat = Lattice::<3>::new(n);
+    (0..lat.n_inner())
+        .filter(|&id| lat.surface_index[id] != usize::MAX)
+        .map(|id| (0..=m).map(|l| lat.node(Lattice::<3>::unflatten(n, id), l)).collect())
+        .collect()
+}
+
 /// (nodes, elements) of [`cube_sphere`] with `n` inner divisions and `m`
 /// radial layers.
 pub fn cube_sphere_counts(n: usize, m: usize) -> (usize, usize) {
@@ -709,6 +722,32 @@ mod tests {
             }
         }
         count.values().all(|&c| c == 2)
+    }
+
+    #[test]
+    fn the_columns_run_straight_from_the_inner_block_to_the_sphere() {
+        let (n, m, r) = (4, 3, 2.0);
+        let mesh = cube_sphere(r, n, m);
+        let columns = cube_sphere_columns(n, m);
+        assert_eq!(columns.len(), 6 * n * n + 2);
+        let mut seen = vec![0usize; mesh.nodes.len()];
+        for col in &columns {
+            assert_eq!(col.len(), m + 1);
+            let (a, b) = (mesh.nodes[col[0]], mesh.nodes[col[m]]);
+            assert!((b.norm() - r).abs() < 1e-12, "ends on the sphere");
+            for (l, &id) in col.iter().enumerate() {
+                seen[id] += 1;
+                let on_segment = a + (b - a) * (l as f64 / m as f64);
+                assert!((mesh.nodes[id] - on_segment).norm() < 1e-12 * r, "layer {l}");
+            }
+        }
+        // Every node outside the inner block is in exactly one column, and so
+        // is every node on the block's surface.
+        let (n_nodes, _) = cube_sphere_counts(n, m);
+        let inner = (n + 1).pow(3);
+        assert!(seen[inner..n_nodes].iter().all(|&c| c == 1));
+        assert_eq!(seen[..inner].iter().filter(|&&c| c == 1).count(), 6 * n * n + 2);
+        assert!(seen[..inner].iter().all(|&c| c <= 1));
     }
 
     #[test]

@@ -301,7 +301,13 @@ impl RezonePolicy {
         if q.is_nan() || q >= self.next_below {
             return None;
         }
-        let r = solver.rezone_with(self.smoothing);
+        // With the relay, the shell's columns are laid as well (they keep the
+        // layers under the base from thinning; `LiquidSolver::rezone_laid`).
+        let r = if self.relay_rows.is_some() {
+            solver.rezone_laid(self.smoothing)
+        } else {
+            solver.rezone_with(self.smoothing)
+        };
         let reached = if r.accepted { r.quality_after } else { q };
         self.next_below = if reached >= self.below_quality {
             self.below_quality

@@ -25,8 +25,13 @@
 //!   as four triangles each), Laplacian-smoothed with the loop held; the
 //!   enclosed volume is then restored on the nodes far from the solid, as a
 //!   rezone does;
-//! * the interior follows by the scene's smoothing with the surface held,
-//!   and the state is remapped as by a rezone (`crate::rezone`); where that
+//! * the interior follows by the scene's smoothing with the surface held;
+//!   the cube-sphere's shell columns are then laid evenly between their
+//!   ends (`crate::rezone::ShellColumns`), where that mesh is fair and gives
+//!   a longer stable step: smoothing alone thins the layers under the base
+//!   (on the flattened test drop the step falls from 41 to 1.6 fs, laid to
+//!   32 fs, and on mesh 2 every relay was refused);
+//! * the state is remapped as by a rezone (`crate::rezone`); where that
 //!   interior would invert an element (on the 90 degree drop the bottom
 //!   layer has thinned to a hundredth of a nanometre, less than the base's
 //!   shift in the plane), it is carried instead with the surface's
@@ -45,12 +50,15 @@
 //! base is then laid with faces of the free surface's size (0.7-0.8 nm²
 //! against 5-7 nm² stretched) and the mesh stays fairer (smallest scaled
 //! Jacobian 0.26 at 200 ps against 0.10) on the same spreading curve to
-//! 1 %; the liquid's bulk substeps are 2-3 times shorter, as the rows
-//! handed to the base turn the sphere's radial shell layers upright. The
+//! 1 %. Before the columns were laid, the bulk substeps were 2-3 times
+//! shorter, as the rows handed to the base turn the sphere's radial shell
+//! layers upright. The
 //! 5 µm drop tangles before its base holds the first row, so no relay
 //! reaches it.
 
-use crate::rezone::{surface_neighbours, volume_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, SWEEP_TOLERANCE};
+use crate::rezone::{
+    surface_neighbours, volume_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, ShellColumns, SWEEP_TOLERANCE,
+};
 use crate::solver::LiquidSolver;
 use crate::Vec3;
 use fem::{HexMesh, Quad};
@@ -304,6 +312,12 @@ impl LiquidSolver {
             .collect();
         let surface = y.clone();
         let (y, sweeps) = self.smoothed_positions_from(y, &interior, smoothing);
+        // The base's rows came from the sphere's side: smoothing turns their
+        // shell layers upright and thins them under the base, where laying
+        // the columns evenly keeps them as thick as the shell allows.
+        let y = ShellColumns::of(&self.model.mesh)
+            .and_then(|columns| self.laid_offer(&columns, &y))
+            .unwrap_or(y);
         let report = self.take_positions(y, &motion, quality_before, sweeps, |_| true);
         if report.accepted {
             return RezoneReport {

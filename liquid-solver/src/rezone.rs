@@ -72,6 +72,17 @@
 //! that the line is a whole row of the cube-sphere, and hands it on to the
 //! next row as the base grows.
 //!
+//! Smoothing makes the angles fairer but, under a base that spreads, thins
+//! the shell's layers, and the thinnest cell sets the liquid's substep. With
+//! the relay, a rezone ([`LiquidSolver::rezone_laid`]) and a relay also
+//! offer the smoothed mesh with the cube-sphere's shell columns laid evenly
+//! on the straight line between their ends, as the generator lays them
+//! ([`ShellColumns`]). A rezone takes the fairer offer among those that
+//! keep [`REZONE_STEP_SHARE`] of the stable step ([`choose_rezone_offer`]);
+//! on the 50 degree equilibrium drop the bulk substeps at 125-250 ps are
+//! 4-6.7 fs, against 1.5-2.9 fs at 125-140 ps with the columns laid only
+//! at the relays (README *Relaying the contact line*).
+//!
 //! ## What is remapped (first order in the node shift)
 //! * The velocity of a moved node: the old trilinear field at its new
 //!   position (the old element containing it, found among the elements
@@ -118,6 +129,81 @@ pub const SWEEP_TOLERANCE: f64 = 1e-6;
 /// The sweeps stop here whatever the change (a mesh of 10^5 nodes needs a
 /// few thousand).
 pub const MAX_SWEEPS: usize = 20_000;
+
+/// A mesh laid by its shell's columns ([`ShellColumns`]) is offered only
+/// where its smallest scaled Jacobian is above this (the tangling warning).
+pub const LAID_MIN_QUALITY: f64 = 0.2;
+
+/// A rezone that lays columns may shorten the liquid's stable step to no
+/// less than this share of the step before it, unless the mesh is below
+/// [`LAID_MIN_QUALITY`].
+pub const REZONE_STEP_SHARE: f64 = 0.8;
+
+/// The radial columns of a cube-sphere drop's shell
+/// ([`fem::generators::cube_sphere_columns`]): found from the mesh's node
+/// and element counts and checked on its reference positions, so that any
+/// other mesh (a file, a film) has none.
+#[derive(Clone, Debug)]
+pub struct ShellColumns {
+    layers: usize,
+    columns: Vec<Vec<usize>>,
+}
+
+impl ShellColumns {
+    /// The columns of `mesh` if it is a cube-sphere whose layers lie evenly
+    /// on straight columns in the reference (the generator's drops, the
+    /// ellipsoid too: an affine map keeps them); None otherwise.
+    pub fn of(mesh: &fem::HexMesh) -> Option<Self> {
+        let (nodes, elements) = (mesh.nodes.len(), mesh.elements.len());
+        let (n, m) = (1..=256usize).find_map(|n| {
+            let m = nodes.checked_sub((n + 1).pow(3))? / (6 * n * n + 2);
+            (m > 0 && fem::generators::cube_sphere_counts(n, m) == (nodes, elements)).then_some((n, m))
+        })?;
+        let columns = fem::generators::cube_sphere_columns(n, m);
+        let xr = &mesh.nodes;
+        let straight = columns.iter().all(|col| {
+            let (a, b) = (xr[col[0]], xr[col[m]]);
+            let length = (b - a).norm();
+            length > 0.0
+                && col
+                    .iter()
+                    .enumerate()
+                    .all(|(l, &id)| (xr[id] - (a + (b - a) * (l as f64 / m as f64))).norm() <= 1e-9 * length)
+        });
+        straight.then_some(Self { layers: m, columns })
+    }
+
+    /// `y` with each column's inner nodes laid evenly on the straight segment
+    /// between its ends (as the generator lays them), m.
+    pub fn laid(&self, y: &[Vec3]) -> Vec<Vec3> {
+        let m = self.layers;
+        let mut z = y.to_vec();
+        for col in &self.columns {
+            let (c, t) = (y[col[0]], y[col[m]]);
+            for l in 1..m {
+                z[col[l]] = c + (t - c) * (l as f64 / m as f64);
+            }
+        }
+        z
+    }
+}
+
+/// Which of a rezone's offers to take, given the smallest scaled Jacobian
+/// before it, the liquid's stable step before it (s) and each offer's
+/// (smallest scaled Jacobian, stable step): of the offers that raise the
+/// quality and keep at least [`REZONE_STEP_SHARE`] of the step (any step
+/// where the mesh was below [`LAID_MIN_QUALITY`]), the fairest, the
+/// earliest on a tie; None if none does.
+pub fn choose_rezone_offer(quality_before: f64, step_before_s: f64, offers: &[(f64, f64)]) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for (k, &(q, step)) in offers.iter().enumerate() {
+        let keeps_step = quality_before < LAID_MIN_QUALITY || step >= REZONE_STEP_SHARE * step_before_s;
+        if q > quality_before && keeps_step && best.is_none_or(|b| q > b.1) {
+            best = Some((k, q));
+        }
+    }
+    best.map(|b| b.0)
+}
 
 /// What a rezone did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -188,6 +274,68 @@ impl LiquidSolver {
         self.take_positions(new_x, &motion, quality_before, sweeps, |after| after > quality_before)
     }
 
+    /// [`Self::rezone_with`], offering besides the smoothed mesh the same
+    /// mesh with its shell's columns laid evenly (where that mesh is above
+    /// [`LAID_MIN_QUALITY`] and gives a longer step than the smoothed one; a
+    /// drop without [`ShellColumns`] is rezoned as by `rezone_with`). Of
+    /// the offers that raise the smallest scaled Jacobian and keep at least
+    /// [`REZONE_STEP_SHARE`] of the liquid's stable step (any step below
+    /// [`LAID_MIN_QUALITY`]), the fairer is taken, the laid one on a tie.
+    /// Smoothing alone thins the layers under a spreading base: its fairer
+    /// angles cost a shorter step.
+    pub fn rezone_laid(&mut self, smoothing: RezoneSmoothing) -> RezoneReport {
+        let Some(columns) = ShellColumns::of(&self.model.mesh) else {
+            return self.rezone_with(smoothing);
+        };
+        let quality_before = self.min_scaled_jacobian();
+        let motion = self.rezone_motions();
+        if !motion.contains(&Motion::Held) {
+            return RezoneReport {
+                quality_before,
+                quality_after: quality_before,
+                ..Default::default()
+            };
+        }
+        let (smoothed, sweeps) = self.smoothed_positions(&motion, smoothing);
+        let step_now = self.stable_step_at(&self.state.positions_m);
+        let mut offers: Vec<Vec<Vec3>> = self.laid_offer(&columns, &smoothed).into_iter().chain([smoothed]).collect();
+        let measures: Vec<(f64, f64)> = offers.iter().map(|y| (self.min_quality_at(y), self.stable_step_at(y))).collect();
+        match choose_rezone_offer(quality_before, step_now, &measures) {
+            Some(k) => self.take_positions(offers.swap_remove(k), &motion, quality_before, sweeps, |after| {
+                after > quality_before
+            }),
+            None => RezoneReport {
+                quality_before,
+                quality_after: quality_before,
+                sweeps,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// The smoothed positions `smoothed` with the shell's columns laid
+    /// evenly, where that mesh is above [`LAID_MIN_QUALITY`] and gives the
+    /// liquid a longer stable step than `smoothed`; None otherwise.
+    pub(crate) fn laid_offer(&self, columns: &ShellColumns, smoothed: &[Vec3]) -> Option<Vec<Vec3>> {
+        let laid = columns.laid(smoothed);
+        (self.min_quality_at(&laid) > LAID_MIN_QUALITY && self.stable_step_at(&laid) > self.stable_step_at(smoothed)).then_some(laid)
+    }
+
+    /// The smallest scaled Jacobian of the mesh at positions `x`.
+    pub(crate) fn min_quality_at(&self, x: &[Vec3]) -> f64 {
+        self.model
+            .mesh
+            .elements
+            .iter()
+            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| x[n])))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The liquid's stable step at positions `x` with the current masses, s.
+    fn stable_step_at(&self, x: &[Vec3]) -> f64 {
+        self.model.stable_time_step(x, &self.state.metric).dt_s
+    }
+
     /// Moves the nodes to `new_x` with the state remapped (module docs) if
     /// the new mesh inverts nothing and `accept` takes its smallest scaled
     /// Jacobian; the report either way (`motion` says which nodes are on the
@@ -200,12 +348,8 @@ impl LiquidSolver {
         sweeps: usize,
         accept: impl Fn(f64) -> bool,
     ) -> RezoneReport {
+        let quality_after = self.min_quality_at(&new_x);
         let old_x = &self.state.positions_m;
-        let elements = &self.model.mesh.elements;
-        let quality_after = elements
-            .iter()
-            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| new_x[n])))
-            .fold(f64::INFINITY, f64::min);
         let moved: Vec<bool> = new_x.iter().zip(old_x).map(|(a, b)| a != b).collect();
         let mut report = RezoneReport {
             quality_before,
@@ -784,6 +928,53 @@ mod tests {
     use super::*;
     use crate::LiquidConfig;
     use fem::generators::cube_sphere;
+
+    /// The offers as the equilibrium drop met them (`scenes/equilibrium-50.toml`,
+    /// laid then smoothed; quality, step in fs): the fairer where both keep
+    /// the step, the laid where smoothing would cut it to a quarter, none
+    /// where the one that keeps the step is less fair than the mesh; below
+    /// the tangling warning the step does not count.
+    #[test]
+    fn a_rezone_takes_the_fairest_offer_that_keeps_the_step() {
+        let fs = 1e-15;
+        assert_eq!(
+            choose_rezone_offer(0.43, 11.93 * fs, &[(0.435, 13.35 * fs), (0.484, 9.92 * fs)]),
+            Some(1)
+        );
+        assert_eq!(
+            choose_rezone_offer(0.43, 8.36 * fs, &[(0.436, 10.27 * fs), (0.491, 2.08 * fs)]),
+            Some(0)
+        );
+        assert_eq!(
+            choose_rezone_offer(0.279, 7.87 * fs, &[(0.271, 7.38 * fs), (0.299, 1.79 * fs)]),
+            None
+        );
+        assert_eq!(
+            choose_rezone_offer(0.15, 7.87 * fs, &[(0.171, 7.38 * fs), (0.299, 1.79 * fs)]),
+            Some(1)
+        );
+        assert_eq!(choose_rezone_offer(0.3, 5.0 * fs, &[(0.4, 5.0 * fs), (0.4, 5.0 * fs)]), Some(0));
+        assert_eq!(choose_rezone_offer(0.3, 5.0 * fs, &[]), None);
+    }
+
+    /// The shell's columns are found on the generator's drops (the sphere
+    /// and the ellipsoid) and nowhere else, and laying a drop's own
+    /// reference positions leaves them where they are.
+    #[test]
+    fn the_shell_columns_are_the_generators() {
+        for mesh in [cube_sphere(5e-9, 6, 3), fem::generators::ellipsoid([6e-9, 5e-9, 4e-9], 10, 5)] {
+            let columns = ShellColumns::of(&mesh).expect("a cube-sphere's columns");
+            let laid = columns.laid(&mesh.nodes);
+            let worst = laid.iter().zip(&mesh.nodes).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+            assert!(worst < 1e-12 * 5e-9, "laid {worst:e} m from the reference");
+        }
+        let film = fem::generators::disc_film(5e-9, 2e-9, 4, 2, 2);
+        assert!(ShellColumns::of(&film).is_none(), "a film has no shell");
+        let mut bent = cube_sphere(5e-9, 6, 3);
+        let outer = bent.nodes.len() - 1;
+        bent.nodes[outer - 100] *= 1.01;
+        assert!(ShellColumns::of(&bent).is_none(), "a column off its straight line");
+    }
 
     /// With its surface held, an affinely deformed drop (flattened, stretched
     /// and sheared as a spreading drop is) keeps its interior under

@@ -206,17 +206,12 @@ fn smoothing_by_positions_forgets_the_reference_mesh() {
     );
 }
 
-/// A relay (`liquid_solver::relay`) re-lays the surface of a drop flattened
-/// onto a plane so that its base is the bottom face and whole rows of the
-/// cube-sphere, and keeps the geometry: the base stays on the plane with
-/// its area, the contact line's radius and the volume held, the mass exact.
-#[test]
-fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
-    use liquid_solver::relay::CubeSphereRows;
-    let n = 6;
+/// A drop of `n` divisions flattened onto the plane z = -0.45 R along
+/// vertical lines (where the sphere dips below the plane, [z_b, h] maps
+/// linearly onto [-0.45 R, h]), its faces on the plane fully wetted; and the
+/// plane's height.
+fn flattened_drop(n: usize) -> (LiquidSolver, f64) {
     let mut s = LiquidSolver::new(cube_sphere(R, n, 3), LiquidConfig::water()).unwrap();
-    // Flatten the bottom onto the plane z = zc along vertical lines: where
-    // the sphere dips below the plane, [z_b, h] maps linearly onto [zc, h].
     let (zc, h) = (-0.45 * R, 0.5 * R);
     let mut st = s.checkpoint();
     for p in st.positions_m.iter_mut() {
@@ -238,6 +233,20 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
         })
         .collect();
     s.set_face_wetting(&wetting).unwrap();
+    (s, zc)
+}
+
+/// A relay (`liquid_solver::relay`) re-lays the surface of a drop flattened
+/// onto a plane so that its base is the bottom face and whole rows of the
+/// cube-sphere, and keeps the geometry: the base stays on the plane with
+/// its area, the contact line's radius and the volume held, the mass exact.
+#[test]
+fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
+    use liquid_solver::relay::CubeSphereRows;
+    let n = 6;
+    let (mut s, zc) = flattened_drop(n);
+    let x = s.positions().to_vec();
+    let on_plane = |p: &Vec3| (p.z - zc).abs() < 1e-12 * R;
     let faces = s.surface_faces().to_vec();
     let base_area = |x: &[Vec3]| -> f64 {
         faces
@@ -267,22 +276,28 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
     let reached = cube.rows_reached(&faces, &base).unwrap();
     assert!(reached >= 1, "the flattened base reaches the side rows: {reached}");
     let rows = cube.rows_for_share(s.base_area_share(&base)).max(reached as usize);
+    let step0 = s.stable_time_step().dt_s;
     let r = s.relay_contact_line(&cube, rows, RezoneSmoothing::Affine);
     assert!(r.accepted && r.quality_after > 0.0, "{r:?}");
     let y = s.positions().to_vec();
+    let step = s.stable_time_step().dt_s;
     let (count, radius) = line_radius(&y);
     let volume = enclosed_volume(&y, &faces);
     let area = base_area(&y);
     // Measured: a staircase of 32 nodes to a row of 24; radius 0.7975 to
-    // 0.7942 R; base area -1.3e-2; volume 8e-9; quality 0.571 to 0.335.
+    // 0.7942 R; base area -1.3e-2; volume 8e-9; quality 0.571 to 0.434;
+    // stable step 41.2 to 31.7 fs. With the smoothed interior alone (the
+    // shell's columns not laid) the quality is 0.335 and the step 1.57 fs.
     eprintln!(
-        "rows {rows}: line nodes {count0} -> {count}, radius {:.4} -> {:.4} R, base area {:+.2e}, volume {:+.2e}, quality {:.3} -> {:.3}",
+        "rows {rows}: line nodes {count0} -> {count}, radius {:.4} -> {:.4} R, base area {:+.2e}, volume {:+.2e}, quality {:.3} -> {:.3}, step {:.2} -> {:.2} fs",
         radius0 / R,
         radius / R,
         area / area0 - 1.0,
         volume / volume0 - 1.0,
         r.quality_before,
-        r.quality_after
+        r.quality_after,
+        step0 * 1e15,
+        step * 1e15
     );
     assert_eq!(count, 4 * n, "the contact line is one row of the side faces");
     assert!(
@@ -291,6 +306,10 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
     );
     assert!((area / area0 - 1.0).abs() < 2e-2, "base area {area:e} against {area0:e}");
     assert!((volume / volume0 - 1.0).abs() < 1e-6, "volume {volume:e} against {volume0:e}");
-    assert!(r.quality_after > 0.25, "quality after the relay {}", r.quality_after);
+    assert!(r.quality_after > 0.4, "quality after the relay {}", r.quality_after);
+    assert!(
+        step > 0.5 * step0,
+        "the layers under the base keep the step: {step0:e} to {step:e} s"
+    );
     assert!(((s.total_mass_kg() - mass0) / mass0).abs() < 1e-12);
 }

@@ -9,9 +9,10 @@
 //!
 //! It holds the README's figures against the spherical cap of the drop's
 //! volume at 50 degrees, measured from the liquid's base: the angle
-//! (50.18 degrees), the base radius (+1.2 %) and the apex height (+1.6 %),
-//! with margins inside the bars (2 degrees, 3 %), and that the drop
-//! rests (kinetic energy and contact radius over the last 50 ps).
+//! (50.91 degrees), the base radius (+0.8 %) and the apex height (+2.8 %),
+//! within the bars (2 degrees, 3 %; the apex's margin is thin), and
+//! that the drop rests (kinetic energy and contact radius over the last
+//! 50 ps).
 
 use tests::*;
 
@@ -38,14 +39,17 @@ fn the_50_degree_drop_rests_on_its_cap() {
         100.0 * f("apex_height_error_rel")
     );
     assert_eq!(f("target_angle_deg"), 50.0);
-    // Measured: +0.18 degrees, +1.21 % and +1.56 %.
-    assert!(f("angle_error_deg").abs() < 0.6, "{w}");
+    // Measured: +0.91 degrees, +0.78 % and +2.78 % (with the shell's
+    // columns laid at rezones and relays; +0.18 degrees, +1.21 % and +1.56 %
+    // with smoothing alone).
+    assert!(f("angle_error_deg").abs() < 1.5, "{w}");
     assert!(f("base_radius_error_rel").abs() < 0.02, "{w}");
-    assert!(f("apex_height_error_rel").abs() < 0.025, "{w}");
+    assert!(f("apex_height_error_rel").abs() < 0.03, "{w}");
     assert!(s["liquid_mesh"]["relays"].as_u64().unwrap_or(0) >= 3, "{s}");
     // At rest: over the last 50 ps the kinetic energy stays below 1e-21 J
-    // (measured 1.8e-22 to 2.2e-22 J; 1.5e-19 J at 100 ps) and the contact
-    // radius within 0.5 % (measured 0.12 %).
+    // (measured 2.5e-22 to 5.8e-22 J; 1.5e-19 J at 100 ps) and the contact
+    // radius within 0.5 % (measured 0.41 %: a rezone at 295 ps, where the
+    // mesh fell below 0.2, moves it by that).
     let (h, rows) = observables_csv(&out);
     let c = |n: &str| column(&h, n);
     let last: Vec<&Vec<f64>> = rows.iter().filter(|r| r[c("time_s")] >= 2.5e-10 - 1e-15).collect();
