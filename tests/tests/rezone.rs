@@ -122,11 +122,12 @@ fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
 /// rigid plate of `scenes/equilibrium-50.toml` (which relays its contact
 /// line), at the automatic step, over
 /// iceoryx2 and in one process. The two agree bit for bit; the base is
-/// handed on to the bottom face and one side row at 59.2 ps (measured), so
-/// the contact line becomes that row's 24 edges (from 8: the base had been
-/// the drop's first four faces, stretched), and across the relay's step
-/// the volume moves by less than 1e-3 and the contact radius by less than
-/// 2e-2 (measured 1.4e-4 and 2.4e-3).
+/// handed on to the bottom face and one side row at 63.6 ps (measured; the
+/// next relay comes at 74.7 ps), so the contact line becomes that row's 24
+/// edges (from 8: the base had been the drop's first four faces,
+/// stretched), and across the relay's step the volume moves by less than
+/// 1e-3 and the contact radius by less than 2e-2 (measured 6.8e-5 and
+/// 1.7e-3).
 #[test]
 fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     let d = scratch("relay");
@@ -146,7 +147,7 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     }
     let scene = d.join("relay.toml");
     std::fs::write(&scene, scene_text).unwrap();
-    let args = ["--end-time", "6.2e-11", "--record-every", "1"];
+    let args = ["--end-time", "6.6e-11", "--record-every", "1"];
     let ipc = d.join("ipc");
     run_scene(&scene, &ipc, &[&args[..], &["--run-id", &run_id("relay")]].concat());
     let mem = d.join("mem");
