@@ -259,17 +259,10 @@ impl LiquidSolver {
 
     /// [`Self::rezone`] with the nodes placed by `smoothing` (module docs).
     pub fn rezone_with(&mut self, smoothing: RezoneSmoothing) -> RezoneReport {
-        let quality_before = self.min_scaled_jacobian();
-        let motion = self.rezone_motions();
-        if !motion.contains(&Motion::Held) {
-            // Nothing holds the mesh in place (a drop touching nothing):
-            // no rezone is defined.
-            return RezoneReport {
-                quality_before,
-                quality_after: quality_before,
-                ..Default::default()
-            };
-        }
+        let (quality_before, motion) = match self.rezone_start() {
+            Ok(start) => start,
+            Err(refused) => return refused,
+        };
         let (new_x, sweeps) = self.smoothed_positions(&motion, smoothing);
         self.take_positions(new_x, &motion, quality_before, sweeps, |after| after > quality_before)
     }
@@ -287,19 +280,17 @@ impl LiquidSolver {
         let Some(columns) = ShellColumns::of(&self.model.mesh) else {
             return self.rezone_with(smoothing);
         };
-        let quality_before = self.min_scaled_jacobian();
-        let motion = self.rezone_motions();
-        if !motion.contains(&Motion::Held) {
-            return RezoneReport {
-                quality_before,
-                quality_after: quality_before,
-                ..Default::default()
-            };
-        }
+        let (quality_before, motion) = match self.rezone_start() {
+            Ok(start) => start,
+            Err(refused) => return refused,
+        };
         let (smoothed, sweeps) = self.smoothed_positions(&motion, smoothing);
         let step_now = self.stable_step_at(&self.state.positions_m);
         let mut offers: Vec<Vec<Vec3>> = self.laid_offer(&columns, &smoothed).into_iter().chain([smoothed]).collect();
-        let measures: Vec<(f64, f64)> = offers.iter().map(|y| (self.min_quality_at(y), self.stable_step_at(y))).collect();
+        let measures: Vec<(f64, f64)> = offers
+            .iter()
+            .map(|y| (self.min_scaled_jacobian_at(y), self.stable_step_at(y)))
+            .collect();
         match choose_rezone_offer(quality_before, step_now, &measures) {
             Some(k) => self.take_positions(offers.swap_remove(k), &motion, quality_before, sweeps, |after| {
                 after > quality_before
@@ -313,22 +304,30 @@ impl LiquidSolver {
         }
     }
 
+    /// The smallest scaled Jacobian and each node's motion at the start of a
+    /// rezone; the refused report where nothing holds the mesh in place (a
+    /// drop touching nothing: no rezone is defined).
+    fn rezone_start(&self) -> Result<(f64, Vec<Motion>), RezoneReport> {
+        let quality_before = self.min_scaled_jacobian();
+        let motion = self.rezone_motions();
+        if motion.contains(&Motion::Held) {
+            Ok((quality_before, motion))
+        } else {
+            Err(RezoneReport {
+                quality_before,
+                quality_after: quality_before,
+                ..Default::default()
+            })
+        }
+    }
+
     /// The smoothed positions `smoothed` with the shell's columns laid
     /// evenly, where that mesh is above [`LAID_MIN_QUALITY`] and gives the
     /// liquid a longer stable step than `smoothed`; None otherwise.
     pub(crate) fn laid_offer(&self, columns: &ShellColumns, smoothed: &[Vec3]) -> Option<Vec<Vec3>> {
         let laid = columns.laid(smoothed);
-        (self.min_quality_at(&laid) > LAID_MIN_QUALITY && self.stable_step_at(&laid) > self.stable_step_at(smoothed)).then_some(laid)
-    }
-
-    /// The smallest scaled Jacobian of the mesh at positions `x`.
-    pub(crate) fn min_quality_at(&self, x: &[Vec3]) -> f64 {
-        self.model
-            .mesh
-            .elements
-            .iter()
-            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| x[n])))
-            .fold(f64::INFINITY, f64::min)
+        (self.min_scaled_jacobian_at(&laid) > LAID_MIN_QUALITY && self.stable_step_at(&laid) > self.stable_step_at(smoothed))
+            .then_some(laid)
     }
 
     /// The liquid's stable step at positions `x` with the current masses, s.
@@ -348,7 +347,7 @@ impl LiquidSolver {
         sweeps: usize,
         accept: impl Fn(f64) -> bool,
     ) -> RezoneReport {
-        let quality_after = self.min_quality_at(&new_x);
+        let quality_after = self.min_scaled_jacobian_at(&new_x);
         let old_x = &self.state.positions_m;
         let moved: Vec<bool> = new_x.iter().zip(old_x).map(|(a, b)| a != b).collect();
         let mut report = RezoneReport {

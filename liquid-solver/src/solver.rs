@@ -594,7 +594,12 @@ impl LiquidSolver {
     /// (`fem::quality::scaled_jacobian`: 1 for a brick however flat, falling
     /// as its corners shear, 0 for a collapsed corner, negative inverted).
     pub fn min_scaled_jacobian(&self) -> f64 {
-        let x = &self.state.positions_m;
+        self.min_scaled_jacobian_at(&self.state.positions_m)
+    }
+
+    /// The smallest scaled Jacobian of the mesh with its nodes at `x` (m),
+    /// as [`Self::min_scaled_jacobian`].
+    pub fn min_scaled_jacobian_at(&self, x: &[Vec3]) -> f64 {
         self.model
             .mesh
             .elements
