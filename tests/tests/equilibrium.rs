@@ -47,7 +47,7 @@ fn the_50_degree_drop_rests_on_its_cap() {
     assert!(f("apex_height_error_rel").abs() < 0.03, "{w}");
     assert!(s["liquid_mesh"]["relays"].as_u64().unwrap_or(0) >= 3, "{s}");
     // At rest: over the last 50 ps the kinetic energy stays below 1e-21 J
-    // (measured 2.5e-22 to 5.8e-22 J; 1.5e-19 J at 100 ps) and the contact
+    // (measured up to 8.2e-22 J; 1.5e-19 J at 100 ps) and the contact
     // radius within 0.5 % (measured 0.41 %: a rezone at 295 ps, where the
     // mesh fell below 0.2, moves it by that).
     let (h, rows) = observables_csv(&out);
