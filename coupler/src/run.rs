@@ -135,7 +135,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(w) = &s.wetting {
-        let target = w.target_angle_deg.map_or(String::new(), |t| format!(" (target {t} deg)"));
+        let target = match (w.target_angle_deg, &w.size_corrected) {
+            (Some(t), Some(c)) => format!(
+                " (target {t} deg; {:.2} deg under the model's line tension {:.3e} N)",
+                c.angle_deg, c.line_tension_n
+            ),
+            (Some(t), None) => format!(" (target {t} deg)"),
+            _ => String::new(),
+        };
         println!(
             "contact angle {:.2} deg{target}, tilt {:.2} deg, contact radius {:.4e} m, base radius {:.4e} m, apex {:.4e} m; adhesion forces balance to {:.2e}",
             w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
@@ -529,10 +536,25 @@ fn step_loop(
             substrate: interface::scene::SubstratePlan::RigidSphere(_),
             ..
         } => None,
-        interface::scene::Bodies::Wetting { wetting, .. } => Some(crate::wetting::WettingTracker::new(match wetting {
-            interface::scene::Wetting::TargetAngle { degrees } => Some(*degrees),
-            interface::scene::Wetting::Tension { .. } => None,
-        })),
+        interface::scene::Bodies::Wetting {
+            liquid, adhesion, wetting, ..
+        } => {
+            let gamma = liquid.gamma_gl_n_per_m;
+            let line = adhesion
+                .switch()
+                .line_tension_n(gamma, wetting.gamma_w_n_per_m(gamma, adhesion))
+                .map(|tau_n| crate::wetting::LineTension {
+                    tau_n,
+                    gamma_gl_n_per_m: gamma,
+                });
+            Some(crate::wetting::WettingTracker::new(
+                match wetting {
+                    interface::scene::Wetting::TargetAngle { degrees } => Some(*degrees),
+                    interface::scene::Wetting::Tension { .. } => None,
+                },
+                line,
+            ))
+        }
         _ => None,
     };
     let mut tip = match &plan.bodies {

@@ -95,6 +95,25 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                 interface::scene::Wetting::TargetAngle { degrees } => json!(degrees),
                 interface::scene::Wetting::Tension { .. } => serde_json::Value::Null,
             };
+            let young_deg = ((switch.work_of_adhesion_j_per_m2() - gamma_w) / gamma_gl)
+                .clamp(-1.0, 1.0)
+                .acos()
+                .to_degrees();
+            let tau = switch.line_tension_n(gamma_gl, gamma_w);
+            let size_corrected = tau
+                .zip(
+                    liquid
+                        .body
+                        .nominal_volume_m3()
+                        .filter(|_| matches!(liquid.body, interface::scene::LiquidBody::Sphere { .. })),
+                )
+                .and_then(|(tau_n, volume)| {
+                    let line = crate::wetting::LineTension {
+                        tau_n,
+                        gamma_gl_n_per_m: gamma_gl,
+                    };
+                    crate::wetting::cap_under_line_tension(volume, young_deg, line).map(|c| c.0)
+                });
             json!({
                 "work_of_adhesion_j_per_m2": switch.work_of_adhesion_j_per_m2(),
                 "equilibrium_gap_m": switch.equilibrium_gap_m(),
@@ -102,7 +121,10 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                 "gamma_w_n_per_m": gamma_w,
                 "target_contact_angle_deg": target,
                 // Young's angle of these tensions: cos(theta) = (W - gamma_w) / gamma_GL.
-                "young_angle_deg": ((switch.work_of_adhesion_j_per_m2() - gamma_w) / gamma_gl).clamp(-1.0, 1.0).acos().to_degrees(),
+                "young_angle_deg": young_deg,
+                "line_tension_n": tau,
+                // Where a drop of the liquid's volume rests under that tension.
+                "size_corrected_angle_deg": size_corrected,
             })
         }
         _ => serde_json::Value::Null,
@@ -228,6 +250,13 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
             f("gamma_w_n_per_m"),
             f("young_angle_deg")
         );
+        if let Some(tau) = w["line_tension_n"].as_f64() {
+            let drop = w["size_corrected_angle_deg"]
+                .as_f64()
+                .map(|a| format!("; a drop of the liquid's volume rests at {a:.2} deg (cos theta_r = cos theta - tau / (gamma_GL r))"))
+                .unwrap_or_default();
+            println!("  line:      tension of the contact line tau = {tau:.4e} N (the local Young's law within the cutoff){drop}");
+        }
     }
     for key in &plan.ignored_keys {
         println!(
@@ -359,6 +388,10 @@ mod fuzz {
                 if !report["wetting"].is_null() {
                     let g = report["wetting"]["gamma_w_n_per_m"].as_f64().unwrap_or(f64::NAN);
                     prop_assert!(g.is_finite(), "gamma_w {g} for\n{text}");
+                    for key in ["line_tension_n", "size_corrected_angle_deg"] {
+                        let v = &report["wetting"][key];
+                        prop_assert!(v.is_null() || v.as_f64().is_some_and(f64::is_finite), "{key} {v} for\n{text}");
+                    }
                 }
             }
             Ok(Err(e)) => {

@@ -24,6 +24,10 @@
 //! * The cap of volume V and contact angle theta has base radius
 //!   r = (3 V / (pi f(theta)))^(1/3), f = (2 - 3 cos theta + cos^3 theta) / sin^3 theta,
 //!   and apex height h = r (1 - cos theta) / sin theta.
+//! * `size_corrected`: the cap the model's own line tension tau predicts
+//!   (`interface::adhesion::WettingSwitch::line_tension_n`), at the angle
+//!   of the modified Young's law cos(theta_r) = cos(theta) - tau / (gamma_GL r),
+//!   r that cap's own base radius, and the drop against it.
 
 use interface::exchange::Observables;
 use serde::Serialize;
@@ -82,6 +86,37 @@ pub struct WettingSummary {
     /// The largest fall of the substrate's surface since the start, m.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dip_depth_m: Option<f64>,
+    /// The drop against the cap its line tension predicts (module docs);
+    /// null without a target angle.
+    pub size_corrected: Option<SizeCorrected>,
+}
+
+/// The model's line tension and the cap it predicts for the drop's volume.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SizeCorrected {
+    /// The line tension tau, N.
+    pub line_tension_n: f64,
+    /// theta_r of the modified Young's law, degrees.
+    pub angle_deg: f64,
+    /// Base radius of the cap of the final volume at theta_r, m.
+    pub cap_base_radius_m: f64,
+    /// Apex height of that cap, m.
+    pub cap_apex_height_m: f64,
+    /// contact_angle_deg - angle_deg.
+    pub angle_error_deg: f64,
+    /// base_radius_m / cap_base_radius_m - 1.
+    pub base_radius_error_rel: f64,
+    /// apex_height_m / cap_apex_height_m - 1.
+    pub apex_height_error_rel: f64,
+}
+
+/// A contact line's tension and the surface tension it works against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineTension {
+    /// tau, N.
+    pub tau_n: f64,
+    /// gamma_GL, N/m.
+    pub gamma_gl_n_per_m: f64,
 }
 
 /// The early spreading law of a contact-radius series (time s, radius m):
@@ -115,10 +150,35 @@ pub fn cap_of_volume(volume_m3: f64, theta_deg: f64) -> (f64, f64) {
     (r, r * (1.0 - c) / s)
 }
 
+/// The cap of volume `volume_m3` that rests under the line tension `line`
+/// with Young's angle `theta_deg`: (theta_r in degrees, base radius m, apex
+/// height m) with cos(theta_r) = cos(theta) - tau / (gamma_GL r) and r its
+/// own base radius (a fixed point from the cap at theta); None where the
+/// law leaves no angle in (0, 180) degrees.
+pub fn cap_under_line_tension(volume_m3: f64, theta_deg: f64, line: LineTension) -> Option<(f64, f64, f64)> {
+    let cos_theta = theta_deg.to_radians().cos();
+    let (mut r, _) = cap_of_volume(volume_m3, theta_deg);
+    for _ in 0..100 {
+        let cos_r = cos_theta - line.tau_n / (line.gamma_gl_n_per_m * r);
+        if !(cos_r > -1.0 && cos_r < 1.0) {
+            return None;
+        }
+        let theta_r = cos_r.acos().to_degrees();
+        let (next, h) = cap_of_volume(volume_m3, theta_r);
+        if (next - r).abs() <= 1e-13 * r {
+            return Some((theta_r, next, h));
+        }
+        r = next;
+    }
+    None
+}
+
 /// Accumulates a run's [`WettingSummary`].
 #[derive(Clone, Debug, Default)]
 pub struct WettingTracker {
     summary: WettingSummary,
+    /// The model's line tension (with a target angle).
+    line: Option<LineTension>,
     /// (time, contact radius) of the recorded steps, s and m.
     radius: Vec<(f64, f64)>,
 }
@@ -134,13 +194,15 @@ fn relative_sum(a: [f64; 3], b: [f64; 3], scale: f64) -> Option<f64> {
 }
 
 impl WettingTracker {
-    /// A tracker for a scene with this target angle (None: gamma_w given).
-    pub fn new(target_angle_deg: Option<f64>) -> Self {
+    /// A tracker for a scene with this target angle (None: gamma_w given)
+    /// and the model's line tension there (None: no size-corrected cap).
+    pub fn new(target_angle_deg: Option<f64>, line: Option<LineTension>) -> Self {
         Self {
             summary: WettingSummary {
                 target_angle_deg,
                 ..Default::default()
             },
+            line,
             radius: Vec::new(),
         }
     }
@@ -242,6 +304,18 @@ impl WettingTracker {
             s.angle_error_deg = Some(s.contact_angle_deg - theta);
             s.base_radius_error_rel = Some(s.base_radius_m / r - 1.0);
             s.apex_height_error_rel = Some(s.apex_height_m / h - 1.0);
+            s.size_corrected = self.line.and_then(|line| {
+                let (angle, r, h) = cap_under_line_tension(s.volume_m3, theta, line)?;
+                Some(SizeCorrected {
+                    line_tension_n: line.tau_n,
+                    angle_deg: angle,
+                    cap_base_radius_m: r,
+                    cap_apex_height_m: h,
+                    angle_error_deg: s.contact_angle_deg - angle,
+                    base_radius_error_rel: s.base_radius_m / r - 1.0,
+                    apex_height_error_rel: s.apex_height_m / h - 1.0,
+                })
+            });
         }
         self.summary
     }
@@ -264,6 +338,27 @@ mod tests {
         // Back to the volume: pi h (3 r^2 + h^2) / 6.
         let back = std::f64::consts::PI * h * (3.0 * r * r + h * h) / 6.0;
         assert!((back / v - 1.0).abs() < 1e-12);
+    }
+
+    /// The modified Young's law: a hemisphere's worth of liquid under a line
+    /// tension rests where gamma_GL cos(theta_r) = -tau / r at its own base
+    /// radius, steeper for tau > 0; no tension, no change.
+    #[test]
+    fn a_line_tension_steepens_the_cap() {
+        let v = 4.0 / 3.0 * std::f64::consts::PI * 5e-9f64.powi(3);
+        let line = |tau_n| LineTension {
+            tau_n,
+            gamma_gl_n_per_m: 0.0728,
+        };
+        let (theta, r, h) = cap_under_line_tension(v, 90.0, line(0.0)).unwrap();
+        let (r0, h0) = cap_of_volume(v, 90.0);
+        assert!((theta - 90.0).abs() < 1e-12 && r == r0 && h == h0);
+        let (theta, r, h) = cap_under_line_tension(v, 50.0, line(1.58e-11)).unwrap();
+        assert!((theta.to_radians().cos() - (50f64.to_radians().cos() - 1.58e-11 / (0.0728 * r))).abs() < 1e-12);
+        assert_eq!((r, h), cap_of_volume(v, theta));
+        // The 5 nm drop at 50 degrees: 51.86 degrees, base 8.60 nm.
+        assert!((theta - 51.86).abs() < 0.01 && (r - 8.60e-9).abs() < 0.01e-9, "{theta} {r:e}");
+        assert!(cap_under_line_tension(v, 50.0, line(1e-9)).is_none());
     }
 
     /// The fit recovers the exponent of a synthetic law past the first
@@ -289,7 +384,7 @@ mod tests {
 
     #[test]
     fn imbalance_is_the_largest_relative_sum() {
-        let mut t = WettingTracker::new(Some(90.0));
+        let mut t = WettingTracker::new(Some(90.0), None);
         let side = |f: [f64; 3], abs: f64| -> Observables {
             let mut o = Observables::new();
             for (k, axis) in ["x", "y", "z"].iter().enumerate() {

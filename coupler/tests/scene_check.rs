@@ -34,6 +34,30 @@ fn droplet_spreading_has_the_paper_counts() {
     assert_eq!(v["substrate"]["elements"], 2916);
 }
 
+/// The calibration and the model's line tension, as printed and as JSON:
+/// W and gamma_w of the truncated plate law, tau of the local Young's law
+/// and the angle it gives the 5 nm drop.
+#[test]
+fn the_wetting_calibration_and_line_tension_are_shown() {
+    let path = repo().join("scenes/equilibrium-50.toml");
+    let w = &json_of(&path)["wetting"];
+    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} in {w}"));
+    assert!((f("work_of_adhesion_j_per_m2") - 0.191398).abs() < 1e-6, "{w}");
+    assert!((f("gamma_w_n_per_m") - 0.144603).abs() < 1e-6, "{w}");
+    assert!((f("young_angle_deg") - 50.0).abs() < 1e-9, "{w}");
+    assert!((f("line_tension_n") / 1.5776e-11 - 1.0).abs() < 1e-3, "{w}");
+    assert!((f("size_corrected_angle_deg") - 51.86).abs() < 0.01, "{w}");
+    let out = check(&[path.to_str().unwrap()]);
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        printed.contains("tau = 1.5776e-11 N") && printed.contains("rests at 51.86 deg"),
+        "{printed}"
+    );
+    // Complete wetting (the micrometre drop at 0 degrees) has no line at rest.
+    let w = &json_of(&repo().join("scenes/large-droplet.toml"))["wetting"];
+    assert!(w["line_tension_n"].is_null() && w["size_corrected_angle_deg"].is_null(), "{w}");
+}
+
 #[test]
 fn the_rezone_keys_are_shown() {
     let key = "bulk_modulus_pa = 2.2e9";

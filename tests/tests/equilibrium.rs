@@ -12,7 +12,8 @@
 //! (50.91 degrees), the base radius (+0.8 %) and the apex height (+2.8 %),
 //! within the bars (2 degrees, 3 %; the apex's margin is thin), and
 //! that the drop rests (kinetic energy and contact radius over the last
-//! 50 ps).
+//! 50 ps). Against the cap the model's own line tension predicts (51.86
+//! degrees for this volume) it reads -0.95 degrees, held to 1.5.
 
 use tests::*;
 
@@ -46,6 +47,20 @@ fn the_50_degree_drop_rests_on_its_cap() {
     assert!(f("base_radius_error_rel").abs() < 0.02, "{w}");
     assert!(f("apex_height_error_rel").abs() < 0.03, "{w}");
     assert!(s["liquid_mesh"]["relays"].as_u64().unwrap_or(0) >= 3, "{s}");
+    // The line tension's cap: tau = 1.58e-11 N, 51.86 degrees (measured
+    // -0.95 degrees against it; meshes 2 and 3 read +0.86 and +0.93).
+    let sc = &w["size_corrected"];
+    let g = |k: &str| sc[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {sc}"));
+    println!(
+        "against the line tension's cap ({:.3e} N, {:.2} deg): {:+.3} deg, base {:+.2} %, apex {:+.2} %",
+        g("line_tension_n"),
+        g("angle_deg"),
+        g("angle_error_deg"),
+        100.0 * g("base_radius_error_rel"),
+        100.0 * g("apex_height_error_rel")
+    );
+    assert!((g("line_tension_n") / 1.578e-11 - 1.0).abs() < 1e-3, "{sc}");
+    assert!(g("angle_error_deg").abs() < 1.5, "{sc}");
     // At rest: over the last 50 ps the kinetic energy stays below 1e-21 J
     // (measured up to 8.2e-22 J; 1.5e-19 J at 100 ps) and the contact
     // radius within 0.5 % (measured 0.41 %: a rezone at 295 ps, where the

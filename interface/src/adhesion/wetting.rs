@@ -32,6 +32,40 @@
 //! Phi is the plate law, so the calibration holds where the solid is locally
 //! flat on the scale of the cutoff (a meshed copper top, a plate; a 5 nm
 //! sphere only approximately).
+//!
+//! # Line tension
+//!
+//! The calibration is that of a flat film. Within the cutoff of the contact
+//! line the liquid is neither film nor free surface, and the model has a
+//! line tension of its own. Take the straight line on a plate, the liquid
+//! on the side x > x(z) of its free surface, the base at the equilibrium
+//! gap a0, Young's angle theta far away. Per unit length of line the
+//! excess free energy over the sharp wedge at theta is, with
+//! c(z) = gamma_GL + (gamma_w - gamma_GL) w(z) the surface's tension at
+//! height z and W w(z) = -Phi(z) the LJ energy per area the liquid column
+//! under a free surface at z misses (the plate law is a function of height
+//! alone, so the liquid's energy U = \int u dV sums over columns),
+//!
+//! tau[x] = \int_{a0}^{r_c} [c sqrt(1 + x'^2) + (W w - gamma_GL cos theta) x' - gamma_GL sin theta] dz
+//!
+//! (the base's gamma_w - W = -gamma_GL cos theta per area folded in by
+//! parts). The integrand depends on x' alone at each height, so the
+//! minimum is taken height by height: a local Young's law
+//!
+//! c(z) cos(alpha(z)) = gamma_GL cos(theta) - W w(z)
+//!
+//! for the surface's angle alpha against the plate (alpha = 180 degrees at
+//! a0, where the surface lies down on the base, theta beyond the cutoff),
+//! and
+//!
+//! tau = \int_{a0}^{r_c} [c(z) sin(alpha(z)) - gamma_GL sin(theta)] dz.
+//!
+//! 1 + cos(alpha) = gamma_GL (1 + cos theta)(1 - w) / c >= 0, so the
+//! profile exists for every partial-wetting angle. At the scenes' cutoff
+//! tau = 1.58e-11 N at 50 degrees, 6.1e-12 N at 90 and 2.6e-12 N at 120
+//! ([`WettingSwitch::line_tension_n`]). A drop of base radius r then rests
+//! at cos(theta_r) = cos(theta) - tau / (gamma_GL r), the modified Young's
+//! law: the 5 nm drop at 50 degrees (r = 8.6 nm) at 51.9 degrees.
 
 use super::plate::{equilibrium_gap_truncated, plate_energy_truncated, plate_normal_traction_truncated};
 use super::{LjParams, PartnerMesh};
@@ -91,6 +125,36 @@ impl WettingSwitch {
     /// `theta_deg` the equilibrium contact angle, N/m (module docs).
     pub fn calibrated_tension(&self, gamma_gl_n_per_m: f64, theta_deg: f64) -> f64 {
         self.work_j_per_m2 - gamma_gl_n_per_m * theta_deg.to_radians().cos()
+    }
+
+    /// The line tension tau of a straight contact line on a plate, N (module
+    /// docs, *Line tension*), for surface tension `gamma_gl_n_per_m` and
+    /// wetting tension `gamma_w_n_per_m` (N/m). None where these tensions
+    /// have no Young's angle strictly between 0 and 180 degrees (complete
+    /// wetting or drying: no line at rest) or a tension is not positive.
+    pub fn line_tension_n(&self, gamma_gl_n_per_m: f64, gamma_w_n_per_m: f64) -> Option<f64> {
+        let (gamma, w_total) = (gamma_gl_n_per_m, self.work_j_per_m2);
+        let cos_theta = (w_total - gamma_w_n_per_m) / gamma;
+        let finite = self.law.cutoff_m.is_finite();
+        if !(finite && gamma > 0.0 && gamma_w_n_per_m > 0.0 && cos_theta > -1.0 && cos_theta < 1.0) {
+            return None;
+        }
+        let sin_theta = (1.0 - cos_theta * cos_theta).sqrt();
+        // c sin(alpha) - gamma sin(theta) at height z: smooth on [a0, r_c]
+        // (w is C1, sin(alpha) grows linearly from a0), so Simpson's rule.
+        let integrand = |z: f64| {
+            let w = self.fraction(z).0;
+            let c = gamma + (gamma_w_n_per_m - gamma) * w;
+            let cos_alpha = ((gamma * cos_theta - w_total * w) / c).clamp(-1.0, 1.0);
+            c * (1.0 - cos_alpha * cos_alpha).sqrt() - gamma * sin_theta
+        };
+        const INTERVALS: usize = 2048;
+        let (a, b) = (self.a0_m, self.law.cutoff_m);
+        let h = (b - a) / INTERVALS as f64;
+        let inner: f64 = (1..INTERVALS)
+            .map(|k| integrand(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 })
+            .sum();
+        Some((integrand(a) + inner + integrand(b)) * h / 3.0)
     }
 }
 
@@ -209,6 +273,172 @@ mod tests {
             }
         }
         lo
+    }
+
+    /// The scenes' law: water on copper truncated at 1.5 nm.
+    fn scene_switch() -> WettingSwitch {
+        WettingSwitch::new(&LjParams {
+            cutoff_m: 1.5e-9,
+            ..LjParams::WATER_COPPER
+        })
+    }
+
+    /// The closed form is the least excess energy: the functional tau[x] of
+    /// the module docs minimised numerically, slice by slice over the
+    /// surface's angle (golden sections), gives the same number; the sharp
+    /// wedge at theta gives more.
+    #[test]
+    fn the_line_tension_is_the_least_excess_energy() {
+        let s = scene_switch();
+        let (gamma, w_total) = (0.0728, s.work_of_adhesion_j_per_m2());
+        for (theta, expected) in [
+            (30.0, 2.45e-11),
+            (50.0, 1.58e-11),
+            (90.0, 6.1e-12),
+            (120.0, 2.57e-12),
+            (150.0, 8.35e-13),
+        ] {
+            let gamma_w = s.calibrated_tension(gamma, theta);
+            let tau = s.line_tension_n(gamma, gamma_w).expect("a partial-wetting angle");
+            let t = f64::to_radians(theta);
+            let excess = |z: f64, slope: f64| {
+                let w = s.fraction(z).0;
+                let c = gamma + (gamma_w - gamma) * w;
+                c * (1.0 + slope * slope).sqrt() + (w_total * w - gamma * t.cos()) * slope - gamma * t.sin()
+            };
+            let (a0, rc) = (s.equilibrium_gap_m(), s.dry_gap_m());
+            let slices = 4000;
+            let dz = (rc - a0) / slices as f64;
+            let (mut least, mut wedge) = (0.0, 0.0);
+            for k in 0..slices {
+                let z = a0 + (k as f64 + 0.5) * dz;
+                // The surface's angle beta against the plate, slope x' = cot(beta).
+                let at = |beta: f64| excess(z, beta.cos() / beta.sin());
+                let (mut lo, mut hi) = (1e-6, std::f64::consts::PI - 1e-6);
+                let r = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..200 {
+                    let (m1, m2) = (hi - r * (hi - lo), lo + r * (hi - lo));
+                    if at(m1) < at(m2) {
+                        hi = m2;
+                    } else {
+                        lo = m1;
+                    }
+                }
+                least += at(0.5 * (lo + hi)) * dz;
+                wedge += at(t) * dz;
+            }
+            assert!((least / tau - 1.0).abs() < 1e-4, "{theta}: {least:e} vs {tau:e}");
+            assert!(wedge > 1.5 * tau, "{theta}: the wedge {wedge:e} against {tau:e}");
+            eprintln!("{theta}: tau {tau:e}, the sharp wedge {wedge:e}");
+            assert!((tau / expected - 1.0).abs() < 0.01, "{theta}: {tau:e}");
+        }
+        // No line at rest without an angle: complete wetting, drying.
+        assert_eq!(s.line_tension_n(gamma, w_total - 1.01 * gamma), None);
+        assert_eq!(s.line_tension_n(gamma, w_total + 1.01 * gamma), None);
+        // It fades as the liquid dries the plate.
+        let near_dry = s.line_tension_n(gamma, s.calibrated_tension(gamma, 179.0)).unwrap();
+        assert!(near_dry > 0.0 && near_dry < 3e-14, "{near_dry:e}");
+    }
+
+    /// A line of flat faces of fixed length l, the switch taken at each
+    /// face's centre as the liquid takes it, has a larger line tension
+    /// than the closed form, converging to it as l falls: the free energy
+    /// of the faces' polyline from the base over the sharp wedge (each face
+    /// l [c(z_mid) - gamma_GL cos(alpha - theta)] plus the LJ energy its
+    /// column misses, cot(alpha) \int W w dz over its heights), minimised
+    /// over the faces' angles.
+    #[test]
+    fn a_line_of_faces_has_a_larger_line_tension() {
+        let s = scene_switch();
+        let (gamma, theta) = (0.0728, f64::to_radians(50.0));
+        let gamma_w = s.calibrated_tension(gamma, 50.0);
+        let tau = s.line_tension_n(gamma, gamma_w).unwrap();
+        let (a0, rc, w_total) = (s.equilibrium_gap_m(), s.dry_gap_m(), s.work_of_adhesion_j_per_m2());
+        // psi(z) = \int_z^rc W w dz', tabulated (trapezoids).
+        let n = 20_000;
+        let dz = (rc - a0) / n as f64;
+        let mut psi = vec![0.0; n + 1];
+        for k in (0..n).rev() {
+            let z = a0 + k as f64 * dz;
+            psi[k] = psi[k + 1] + 0.5 * w_total * (s.fraction(z).0 + s.fraction(z + dz).0) * dz;
+        }
+        let psi_at = |z: f64| {
+            let x = ((z - a0) / dz).clamp(0.0, n as f64);
+            let k = (x.floor() as usize).min(n - 1);
+            psi[k] + (psi[k + 1] - psi[k]) * (x - k as f64)
+        };
+        let excess = |l: f64, angles: &[f64]| {
+            let mut z = a0;
+            let mut e = 0.0;
+            for &a in angles {
+                let top = z + l * a.sin();
+                let w = s.fraction(0.5 * (z + top)).0;
+                e += l * (gamma + (gamma_w - gamma) * w - gamma * (a - theta).cos()) + a.cos() / a.sin() * (psi_at(z) - psi_at(top));
+                z = top;
+            }
+            e
+        };
+        let mut last = f64::INFINITY;
+        for (l, measured) in [(0.8e-9, 2.00e-11), (0.55e-9, 1.86e-11), (0.4e-9, 1.78e-11), (0.2e-9, 1.66e-11)] {
+            let faces = ((rc - a0) / (0.2 * l)).ceil() as usize + 2;
+            // Angles within 0.02 rad of the plate either way, from free
+            // variables u: alpha = 0.02 + (pi - 0.04) (1 + tanh u) / 2.
+            let span = std::f64::consts::PI - 0.04;
+            let angles = |u: &nalgebra::DVector<f64>| u.iter().map(|u| 0.02 + 0.5 * span * (1.0 + u.tanh())).collect::<Vec<_>>();
+            let f = |u: &nalgebra::DVector<f64>| 1e11 * excess(l, &angles(u));
+            // Two starts, for two local minima: the sharp wedge, and the
+            // first face lying down on the base (lower: by 0.3 % at 0.8 nm,
+            // 2 % at 0.4 nm).
+            let u = |a: f64| (2.0 * (a - 0.02) / span - 1.0).atanh();
+            let wedge = nalgebra::DVector::from_element(faces, u(theta));
+            let mut lying = wedge.clone();
+            lying[0] = u(f64::to_radians(178.0));
+            let e = minimise(&f, wedge).min(minimise(&f, lying)) * 1e-11;
+            eprintln!("l = {:.2} nm: tau {e:.4e} N (closed form {tau:.4e} N)", l * 1e9);
+            assert!(e > tau && e < last, "{l:e}: {e:e}");
+            assert!((e / measured - 1.0).abs() < 0.02, "{l:e}: {e:e}");
+            last = e;
+        }
+    }
+
+    /// The least value of `f` from `x` (BFGS with central-difference
+    /// gradients and a backtracking line search; small smooth problems).
+    fn minimise(f: &impl Fn(&nalgebra::DVector<f64>) -> f64, mut x: nalgebra::DVector<f64>) -> f64 {
+        let n = x.len();
+        let grad = |x: &nalgebra::DVector<f64>| {
+            nalgebra::DVector::from_fn(n, |k, _| {
+                let (mut a, mut b) = (x.clone(), x.clone());
+                a[k] += 1e-6;
+                b[k] -= 1e-6;
+                (f(&a) - f(&b)) / 2e-6
+            })
+        };
+        let mut h = nalgebra::DMatrix::<f64>::identity(n, n);
+        let (mut fx, mut g) = (f(&x), grad(&x));
+        for _ in 0..2000 {
+            let d = -(&h * &g);
+            let mut t = 1.0;
+            let slope = g.dot(&d);
+            while f(&(&x + &d * t)) > fx + 1e-4 * t * slope && t > 1e-12 {
+                t *= 0.5;
+            }
+            let step = &d * t;
+            let next = &x + &step;
+            let (f_next, g_next) = (f(&next), grad(&next));
+            if fx - f_next < 1e-15 * fx.abs().max(1.0) && g_next.norm() < 1e-7 {
+                return f_next;
+            }
+            let y = &g_next - &g;
+            let sy = step.dot(&y);
+            if sy > 1e-18 {
+                let rho = 1.0 / sy;
+                let eye = nalgebra::DMatrix::<f64>::identity(n, n);
+                let left = &eye - &step * y.transpose() * rho;
+                h = &left * &h * left.transpose() + &step * step.transpose() * rho;
+            }
+            (x, fx, g) = (next, f_next, g_next);
+        }
+        fx
     }
 
     #[test]
