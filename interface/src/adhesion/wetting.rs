@@ -340,19 +340,17 @@ mod tests {
         assert!(near_dry > 0.0 && near_dry < 3e-14, "{near_dry:e}");
     }
 
-    /// A line of flat faces of fixed length l, the switch taken at each
-    /// face's centre as the liquid takes it, has a larger line tension
-    /// than the closed form, converging to it as l falls: the free energy
-    /// of the faces' polyline from the base over the sharp wedge (each face
-    /// l [c(z_mid) - gamma_GL cos(alpha - theta)] plus the LJ energy its
-    /// column misses, cot(alpha) \int W w dz over its heights), minimised
-    /// over the faces' angles.
-    #[test]
-    fn a_line_of_faces_has_a_larger_line_tension() {
+    /// The line tension of a line of flat faces of length `l_m` at Young's
+    /// angle `theta_deg` on the scenes' law, N: the free energy of the
+    /// faces' polyline from the base over the sharp wedge (each face
+    /// l [c(z_mid) - gamma_GL cos(alpha - theta)], the switch at the face's
+    /// centre as the liquid takes it, plus the LJ energy its column misses,
+    /// cot(alpha) \int W w dz over its heights), minimised over the faces'
+    /// angles.
+    fn line_of_faces_tension(theta_deg: f64, l_m: f64) -> f64 {
         let s = scene_switch();
-        let (gamma, theta) = (0.0728, f64::to_radians(50.0));
-        let gamma_w = s.calibrated_tension(gamma, 50.0);
-        let tau = s.line_tension_n(gamma, gamma_w).unwrap();
+        let (gamma, theta) = (0.0728, theta_deg.to_radians());
+        let gamma_w = s.calibrated_tension(gamma, theta_deg);
         let (a0, rc, w_total) = (s.equilibrium_gap_m(), s.dry_gap_m(), s.work_of_adhesion_j_per_m2());
         // psi(z) = \int_z^rc W w dz', tabulated (trapezoids).
         let n = 20_000;
@@ -367,38 +365,52 @@ mod tests {
             let k = (x.floor() as usize).min(n - 1);
             psi[k] + (psi[k + 1] - psi[k]) * (x - k as f64)
         };
-        let excess = |l: f64, angles: &[f64]| {
+        let excess = |angles: &[f64]| {
             let mut z = a0;
             let mut e = 0.0;
             for &a in angles {
-                let top = z + l * a.sin();
+                let top = z + l_m * a.sin();
                 let w = s.fraction(0.5 * (z + top)).0;
-                e += l * (gamma + (gamma_w - gamma) * w - gamma * (a - theta).cos()) + a.cos() / a.sin() * (psi_at(z) - psi_at(top));
+                e += l_m * (gamma + (gamma_w - gamma) * w - gamma * (a - theta).cos()) + a.cos() / a.sin() * (psi_at(z) - psi_at(top));
                 z = top;
             }
             e
         };
+        let faces = ((rc - a0) / (0.2 * l_m)).ceil() as usize + 2;
+        // Angles within 0.02 rad of the plate either way, from free
+        // variables u: alpha = 0.02 + (pi - 0.04) (1 + tanh u) / 2.
+        let span = std::f64::consts::PI - 0.04;
+        let angles = |u: &nalgebra::DVector<f64>| u.iter().map(|u| 0.02 + 0.5 * span * (1.0 + u.tanh())).collect::<Vec<_>>();
+        let f = |u: &nalgebra::DVector<f64>| 1e11 * excess(&angles(u));
+        // Two starts, for two local minima: the sharp wedge, and the first
+        // face lying down on the base (lower at 50 degrees: by 0.3 % at
+        // 0.8 nm, 2 % at 0.4 nm).
+        let u = |a: f64| (2.0 * (a - 0.02) / span - 1.0).atanh();
+        let wedge = nalgebra::DVector::from_element(faces, u(theta));
+        let mut lying = wedge.clone();
+        lying[0] = u(f64::to_radians(178.0));
+        minimise(&f, wedge).min(minimise(&f, lying)) * 1e-11
+    }
+
+    /// At 50 degrees a line of faces has a larger line tension than the
+    /// closed form, converging to it from above as the faces shrink; at 90
+    /// degrees 0.8 nm faces have about two fifths of it.
+    #[test]
+    fn a_line_of_faces_has_a_larger_line_tension() {
+        let s = scene_switch();
+        let tension = |theta: f64| s.line_tension_n(0.0728, s.calibrated_tension(0.0728, theta)).unwrap();
+        let tau = tension(50.0);
         let mut last = f64::INFINITY;
         for (l, measured) in [(0.8e-9, 2.00e-11), (0.55e-9, 1.86e-11), (0.4e-9, 1.78e-11), (0.2e-9, 1.66e-11)] {
-            let faces = ((rc - a0) / (0.2 * l)).ceil() as usize + 2;
-            // Angles within 0.02 rad of the plate either way, from free
-            // variables u: alpha = 0.02 + (pi - 0.04) (1 + tanh u) / 2.
-            let span = std::f64::consts::PI - 0.04;
-            let angles = |u: &nalgebra::DVector<f64>| u.iter().map(|u| 0.02 + 0.5 * span * (1.0 + u.tanh())).collect::<Vec<_>>();
-            let f = |u: &nalgebra::DVector<f64>| 1e11 * excess(l, &angles(u));
-            // Two starts, for two local minima: the sharp wedge, and the
-            // first face lying down on the base (lower: by 0.3 % at 0.8 nm,
-            // 2 % at 0.4 nm).
-            let u = |a: f64| (2.0 * (a - 0.02) / span - 1.0).atanh();
-            let wedge = nalgebra::DVector::from_element(faces, u(theta));
-            let mut lying = wedge.clone();
-            lying[0] = u(f64::to_radians(178.0));
-            let e = minimise(&f, wedge).min(minimise(&f, lying)) * 1e-11;
-            eprintln!("l = {:.2} nm: tau {e:.4e} N (closed form {tau:.4e} N)", l * 1e9);
+            let e = line_of_faces_tension(50.0, l);
+            eprintln!("50 deg, l = {:.2} nm: tau {e:.4e} N (closed form {tau:.4e} N)", l * 1e9);
             assert!(e > tau && e < last, "{l:e}: {e:e}");
             assert!((e / measured - 1.0).abs() < 0.02, "{l:e}: {e:e}");
             last = e;
         }
+        let (e, tau) = (line_of_faces_tension(90.0, 0.8e-9), tension(90.0));
+        eprintln!("90 deg, l = 0.80 nm: tau {e:.4e} N (closed form {tau:.4e} N)");
+        assert!(e > 0.2 * tau && e < 0.5 * tau, "{e:e} against {tau:e}");
     }
 
     /// The least value of `f` from `x` (BFGS with central-difference
