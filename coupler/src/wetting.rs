@@ -340,9 +340,9 @@ mod tests {
         assert!((back / v - 1.0).abs() < 1e-12);
     }
 
-    /// The modified Young's law: a hemisphere's worth of liquid under a line
-    /// tension rests where gamma_GL cos(theta_r) = -tau / r at its own base
-    /// radius, steeper for tau > 0; no tension, no change.
+    /// The modified Young's law: the 5 nm drop's volume under a line
+    /// tension rests where cos(theta_r) = cos(theta) - tau / (gamma_GL r) at
+    /// its own base radius, steeper for tau > 0; no tension, no change.
     #[test]
     fn a_line_tension_steepens_the_cap() {
         let v = 4.0 / 3.0 * std::f64::consts::PI * 5e-9f64.powi(3);
