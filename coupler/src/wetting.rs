@@ -355,7 +355,9 @@ mod tests {
         assert!((theta - 90.0).abs() < 1e-12 && r == r0 && h == h0);
         let (theta, r, h) = cap_under_line_tension(v, 50.0, line(1.58e-11)).unwrap();
         assert!((theta.to_radians().cos() - (50f64.to_radians().cos() - 1.58e-11 / (0.0728 * r))).abs() < 1e-12);
-        assert_eq!((r, h), cap_of_volume(v, theta));
+        // A cap of the drop's own volume, at that angle.
+        assert!((std::f64::consts::PI * h * (3.0 * r * r + h * h) / 6.0 / v - 1.0).abs() < 1e-12);
+        assert!((h / r - (1.0 - theta.to_radians().cos()) / theta.to_radians().sin()).abs() < 1e-12);
         // The 5 nm drop at 50 degrees: 51.86 degrees, base 8.60 nm.
         assert!((theta - 51.86).abs() < 0.01 && (r - 8.60e-9).abs() < 0.01e-9, "{theta} {r:e}");
         assert!(cap_under_line_tension(v, 50.0, line(1e-9)).is_none());
