@@ -5,7 +5,11 @@
 //! however flat, 0 for a collapsed corner) is watched at every recorded
 //! step; below [`TANGLING_WARNING`] the run warns once, saying what to do,
 //! and `summary.json` reports the smallest value seen and when the warning
-//! started. The step guard still stops a run whose element inverts. A
+//! started. Below zero an element's corner has folded (its map is no longer
+//! one-to-one, though its Gauss points may still be positive): the run warns
+//! again and the summary says when (`folded_from_s`); with
+//! `liquid.stop_when_folded` the liquid stops the run there with the step
+//! guard's message. The step guard stops a run whose element inverts. A
 //! scene with `liquid.rezone_below_quality` rezones the mesh
 //! (`liquid_solver::rezone`); the summary then counts the rezones and the
 //! energy they moved.
@@ -32,6 +36,11 @@ pub struct MeshQualitySummary {
     /// The first recorded time it was below [`TANGLING_WARNING`], s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub below_warning_from_s: Option<f64>,
+    /// The first recorded time an element's corner had folded (the smallest
+    /// scaled Jacobian below zero), s: from there on the mesh's map is not
+    /// one-to-one, and the figures are not those of a valid mesh.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub folded_from_s: Option<f64>,
     /// Rezones taken (`liquid.rezones`; absent without rezoning).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rezones: Option<u32>,
@@ -57,6 +66,9 @@ impl MeshQualitySummary {
         );
         if let Some(t) = self.below_warning_from_s {
             line += &format!(", below {TANGLING_WARNING} from {t:.3e} s");
+        }
+        if let Some(t) = self.folded_from_s {
+            line += &format!(", folded from {t:.3e} s");
         }
         if let Some(n) = self.rezones {
             line += &format!(", {n} rezones ({:.2e} J added)", self.rezone_energy_change_j.unwrap_or(0.0));
@@ -93,6 +105,16 @@ impl QualityWatch {
         }
         if let (Some(&n), Some(&rows)) = (liquid.get("relays"), liquid.get("relay_rows")) {
             (s.relays, s.relay_rows) = (Some(n as u32), Some(rows as u32));
+        }
+        if q < 0.0 && s.folded_from_s.is_none() {
+            s.folded_from_s = Some(time_s);
+            tracing::warn!(
+                min_scaled_jacobian = q,
+                time_s,
+                "an element of the liquid mesh has folded at a corner (scaled Jacobian below 0): its map is no \
+                 longer one-to-one, so from here on the figures are not those of a valid mesh. \
+                 liquid.stop_when_folded = true stops a run here with the element named"
+            );
         }
         if q < TANGLING_WARNING && s.below_warning_from_s.is_none() {
             s.below_warning_from_s = Some(time_s);
@@ -131,6 +153,26 @@ mod tests {
         assert_eq!((s.min_scaled_jacobian, s.min_at_s, s.below_warning_from_s), (0.1, 3.0, Some(2.0)));
         assert!(QualityWatch::default().finish().is_none());
         assert_eq!(s.rezones, None);
+        assert_eq!(s.folded_from_s, None, "nothing below 0");
+    }
+
+    #[test]
+    fn the_first_fold_is_kept() {
+        let mut w = QualityWatch::default();
+        let at = |q: f64| Observables::from([("min_scaled_jacobian".to_string(), q)]);
+        for (t, q) in [(0.0, 0.75), (1.0, 0.1), (2.0, 0.0), (3.0, -0.05), (4.0, 0.12), (5.0, -0.4)] {
+            w.observe(t, &at(q));
+        }
+        let s = w.finish().unwrap();
+        // 0 is a collapsed corner, not yet a fold; a rezone that lifts it does not undo the report.
+        assert_eq!(
+            (s.below_warning_from_s, s.folded_from_s, s.min_scaled_jacobian),
+            (Some(1.0), Some(3.0), -0.4)
+        );
+        assert_eq!(
+            s.line(),
+            "liquid mesh: smallest scaled Jacobian -0.400 at 5.000e0 s, below 0.2 from 1.000e0 s, folded from 3.000e0 s"
+        );
     }
 
     #[test]

@@ -54,6 +54,7 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                     "smoothing": l.rezone_smoothing,
                     "contact_line": l.rezone_contact_line,
                 })),
+                "stop_when_folded": l.stop_when_folded,
             })
         }
         None => json!({"shape": null, "nodes": 0, "elements": 0, "surface_faces": 0}),
@@ -211,6 +212,9 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
                 rezone["smoothing"].as_str().unwrap_or("?"),
                 rezone["contact_line"].as_str().unwrap_or("?")
             );
+        }
+        if l["stop_when_folded"].as_bool() == Some(true) {
+            println!("  folds:     the run stops at the first folded element corner (liquid.stop_when_folded)");
         }
     } else {
         println!("  liquid:    none (standalone substrate scene)");

@@ -59,7 +59,7 @@ fn the_wetting_calibration_and_line_tension_are_shown() {
 }
 
 #[test]
-fn the_rezone_keys_are_shown() {
+fn the_rezone_and_fold_keys_are_shown() {
     let key = "bulk_modulus_pa = 2.2e9";
     let text = base().replace(key, &format!("{key}\nrezone_below_quality = 0.5\nrezone_smoothing = \"affine\""));
     let (path, _dir) = scene_file("rezone", &text);
@@ -77,6 +77,15 @@ fn the_rezone_keys_are_shown() {
     let (path, _dir2) = scene_file("relay", &relay);
     assert_eq!(json_of(&path)["liquid"]["rezone"]["contact_line"], "relay");
     assert!(json_of(&repo().join("scenes/droplet-spreading.toml"))["liquid"]["rezone"].is_null());
+    // The fold guard: off unless asked, shown when on.
+    assert_eq!(
+        json_of(&repo().join("scenes/droplet-spreading.toml"))["liquid"]["stop_when_folded"],
+        false
+    );
+    let (path, _dir3) = scene_file("folds", &base().replace(key, &format!("{key}\nstop_when_folded = true")));
+    assert_eq!(json_of(&path)["liquid"]["stop_when_folded"], true);
+    let printed = String::from_utf8_lossy(&check(&[path.to_str().unwrap()]).stdout).into_owned();
+    assert!(printed.contains("stops at the first folded element corner"), "{printed}");
 }
 
 #[test]

@@ -18,6 +18,14 @@ pub enum Cause {
         /// What was measured, e.g. "min det(dx/dxi) = -1e-30 m^3, J-bar = 0.9".
         measure: String,
     },
+    /// An element's map folded at a corner (its scaled Jacobian there is
+    /// negative) while its Gauss points are still positive: the map is no
+    /// longer one-to-one, so the element's integrals are not those of its
+    /// shape (the liquid's `liquid.stop_when_folded`).
+    Folded {
+        /// What was measured, e.g. "smallest corner scaled Jacobian -0.05".
+        measure: String,
+    },
     /// The kinetic energy exceeded the energy available to the body.
     RunawayEnergy {
         /// Kinetic energy, J.
@@ -39,6 +47,7 @@ impl fmt::Display for Cause {
         match self {
             Cause::NonFinite { what } => write!(f, "non-finite {what}"),
             Cause::Inverted { measure } => write!(f, "inverted element ({measure})"),
+            Cause::Folded { measure } => write!(f, "folded element ({measure})"),
             Cause::RunawayEnergy { kinetic_j, available_j } => {
                 write!(
                     f,

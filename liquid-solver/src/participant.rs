@@ -213,6 +213,9 @@ pub struct LiquidParticipant {
     /// The drop's cube-sphere rows, for relaying its contact line
     /// (`liquid.rezone_contact_line = "relay"`); None otherwise.
     cube_rows: Option<Arc<CubeSphereRows>>,
+    /// Refuse to step a mesh with a folded corner (`liquid.stop_when_folded`;
+    /// [`LiquidSolver::check_folded`] before each coupling step).
+    stop_when_folded: bool,
 }
 
 /// When the liquid rezones its mesh ([`crate::rezone`]) and what the
@@ -387,6 +390,7 @@ impl LiquidParticipant {
             Bodies::LoadedSubstrate { .. } => None,
         };
         p.rezone = liquid.and_then(|l| l.rezone_below_quality.map(|q| RezonePolicy::new(q, l.rezone_smoothing)));
+        p.stop_when_folded = liquid.is_some_and(|l| l.stop_when_folded);
         if let Some(LiquidPlan {
             body: LiquidBody::Sphere { divisions: (n, _), .. },
             rezone_contact_line: RezoneContactLine::Relay,
@@ -468,6 +472,7 @@ impl LiquidParticipant {
             deformation_axis: None,
             cap_fit_height_m: CAP_FIT_HEIGHT_M,
             rezone: None,
+            stop_when_folded: false,
             cube_rows: None,
         };
         p.gather();
@@ -784,6 +789,11 @@ impl Participant for LiquidParticipant {
     }
 
     fn advance(&mut self, dt: f64, partner: &InterfaceState) -> Result<StepReport, ParticipantError> {
+        // The state this step starts from is the last step's, rezoned: a
+        // fold the rezone could not lift stops the run before it is stepped.
+        if self.stop_when_folded {
+            self.solver.check_folded().map_err(participant_error)?;
+        }
         let pool = self.pool.take();
         let prepared = match &self.law {
             Some(law) => partner

@@ -98,8 +98,12 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunReport, LiquidError> {
     let bar = progress_bar(opts.progress, n_steps);
     let step_wall = Instant::now();
     let mut failure = None;
+    let stop_when_folded = match &plan.bodies {
+        Bodies::FreeLiquid { liquid } => liquid.stop_when_folded,
+        _ => false,
+    };
     for i in 0..n_steps {
-        if let Err(e) = solver.step() {
+        if let Err(e) = (if stop_when_folded { solver.check_folded() } else { Ok(()) }).and_then(|_| solver.step()) {
             failure = Some(e);
             break;
         }

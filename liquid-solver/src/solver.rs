@@ -608,6 +608,45 @@ impl LiquidSolver {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The element with the smallest scaled Jacobian at the current
+    /// positions and that value (the lowest index among equals); `None`
+    /// for a mesh without elements.
+    pub fn worst_element(&self) -> Option<(usize, f64)> {
+        let x = &self.state.positions_m;
+        self.model
+            .mesh
+            .elements
+            .iter()
+            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| x[n])))
+            .enumerate()
+            .fold(None, |best: Option<(usize, f64)>, (i, q)| match best {
+                Some((_, b)) if q >= b || q.is_nan() => best,
+                _ => Some((i, q)),
+            })
+    }
+
+    /// Guard for `liquid.stop_when_folded`: [`LiquidError::Unstable`] when an
+    /// element's corner has folded (scaled Jacobian below zero) while its
+    /// Gauss points may still be positive, which the step's own inversion
+    /// guard does not catch. The report names the element, its centroid
+    /// and the value; the state is left as it is.
+    pub fn check_folded(&self) -> Result<(), LiquidError> {
+        match self.worst_element() {
+            Some((e, q)) if q < 0.0 => Err(self.instability(
+                Cause::Folded {
+                    measure: format!(
+                        "smallest corner scaled Jacobian {q:.3}: its map is no longer one-to-one; a rezone \
+                         (liquid.rezone_below_quality) may keep the mesh from folding, or leave \
+                         liquid.stop_when_folded unset to run on with the fold"
+                    ),
+                },
+                Some(e),
+                None,
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// The liquid's boundary faces (outward oriented), in the order of
     /// [`fem::HexMesh::boundary_quads`]; per-face data is indexed alike.
     pub fn surface_faces(&self) -> &[Quad] {

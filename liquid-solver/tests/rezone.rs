@@ -3,7 +3,8 @@
 //! linear momentum kept exactly and a linear velocity field carried over;
 //! a checkpoint taken before a rezone restores the old masses; smoothing
 //! by positions does not depend on the reference mesh; a relay of the
-//! contact line hands it to a row of the mesh and keeps the drop's shape.
+//! contact line hands it to a row of the mesh and keeps the drop's shape;
+//! the fold guard names an element folded at a corner.
 
 use fem::generators::cube_sphere;
 use fem::surface::enclosed_volume;
@@ -312,4 +313,33 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
         "the layers under the base keep the step: {step0:e} to {step:e} s"
     );
     assert!(((s.total_mass_kg() - mass0) / mass0).abs() < 1e-12);
+}
+
+/// `LiquidSolver::check_folded` (what `liquid.stop_when_folded` runs before
+/// each step): a fresh drop passes; one node pushed past its element's
+/// centre folds that corner, and the guard names the worst element, which
+/// is below zero, with its value.
+#[test]
+fn the_fold_guard_names_the_folded_element() {
+    let mut s = LiquidSolver::new(cube_sphere(R, 4, 2), LiquidConfig::water()).unwrap();
+    s.check_folded().expect("a fresh drop has no fold");
+    let (_, q0) = s.worst_element().unwrap();
+    assert!(q0 > 0.5 && (q0 - s.min_scaled_jacobian()).abs() == 0.0, "{q0}");
+    let element = s.mesh().elements[0];
+    let mut st = s.checkpoint();
+    let centre = element.iter().map(|&n| st.positions_m[n]).sum::<Vec3>() / 8.0;
+    let corner = st.positions_m[element[0]];
+    st.positions_m[element[0]] = centre + (centre - corner) * 0.3;
+    s.restore(st).unwrap();
+    let (worst, q) = s.worst_element().unwrap();
+    assert!(q < 0.0 && q == s.min_scaled_jacobian(), "{q}");
+    let msg = s.check_folded().unwrap_err().to_string();
+    for needle in [
+        "folded element",
+        &format!("in element {worst} "),
+        &format!("{q:.3}"),
+        "liquid.stop_when_folded",
+    ] {
+        assert!(msg.contains(needle), "{needle}: {msg}");
+    }
 }

@@ -14,7 +14,9 @@ use tests::*;
 /// contact comes at the LJ range), the log-log plot written, and the mesh
 /// watch's warning between 0.10 and 0.15 us (measured 0.121 us: the
 /// elements at the bottom corners of the cube-sphere shear; from there on
-/// the figures are those of distorted elements).
+/// the figures are those of distorted elements), and the first fold (a
+/// corner's scaled Jacobian below zero) reported between 0.16 and 0.18 us
+/// (measured 0.171 us).
 #[test]
 fn the_micrometre_drop_spreads_by_the_inertial_capillary_law() {
     let d = scratch("large-droplet");
@@ -37,6 +39,50 @@ fn the_micrometre_drop_spreads_by_the_inertial_capillary_law() {
     assert!((1.0..2.0).contains(&c), "prefactor {c}");
     let warned = summary["liquid_mesh"]["below_warning_from_s"].as_f64();
     assert!(warned.is_some_and(|t| (1.0e-7..1.5e-7).contains(&t)), "{}", summary["liquid_mesh"]);
+    // The run goes on past the first fold (by default), and says when it came.
+    let folded = summary["liquid_mesh"]["folded_from_s"].as_f64();
+    assert!(folded.is_some_and(|t| (1.6e-7..1.8e-7).contains(&t)), "{}", summary["liquid_mesh"]);
+    assert_eq!(summary["interrupted"], serde_json::Value::Null);
     let png = std::fs::read(out.join("contact-radius.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+}
+
+/// The same scene with `liquid.stop_when_folded = true`: the liquid refuses
+/// to step the first folded mesh, and the run stops as a step guard stops
+/// it (exit code 3), naming the element and the key, between 0.16 and
+/// 0.18 us (measured: step 2562, 0.1699 us, element 3485 at -0.002), with
+/// the summary of the steps before it and the recording closed.
+#[test]
+fn a_folded_corner_stops_the_run_when_the_scene_asks() {
+    let d = scratch("large-droplet-fold");
+    let out = d.join("run");
+    let text = std::fs::read_to_string(repo().join("scenes/large-droplet.toml")).unwrap();
+    let text = text.replacen("bulk_modulus_pa = 2.2e9", "bulk_modulus_pa = 2.2e9\nstop_when_folded = true", 1);
+    assert!(text.contains("stop_when_folded"), "the scene's [liquid] changed");
+    let scene = d.join("large-droplet-fold.toml");
+    std::fs::write(&scene, text).unwrap();
+    let o = coupler(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--quiet",
+        "--in-process",
+        "--end-time",
+        "2e-7",
+        "--record-every",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    for needle in ["liquid unstable", "folded element", "in element", "liquid.stop_when_folded"] {
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let why = summary["interrupted"].as_str().unwrap_or_default();
+    assert!(why.contains("folded element"), "{summary}");
+    let t = summary["time_s"].as_f64().unwrap();
+    assert!((1.6e-7..1.8e-7).contains(&t), "stopped at {t:e} s");
+    let (_, closed) = read_mcap(&out.join("recording.mcap"));
+    assert!(closed, "the recording was not closed");
 }

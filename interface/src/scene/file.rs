@@ -148,6 +148,7 @@ pub(crate) struct LiquidKeys {
     pub rezone_below_quality: Option<f64>,
     pub rezone_smoothing: Option<RezoneSmoothing>,
     pub rezone_contact_line: Option<RezoneContactLine>,
+    pub stop_when_folded: Option<bool>,
 }
 
 /// `liquid.shape = "sphere"`.

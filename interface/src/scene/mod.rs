@@ -497,6 +497,26 @@ end_time_s = 1e-10
     }
 
     #[test]
+    fn stopping_on_a_folded_corner_is_a_boolean_off_by_default() {
+        let with = |v: &str| {
+            spreading().replace(
+                "bulk_modulus_pa = 2.2e9",
+                &format!("bulk_modulus_pa = 2.2e9\nstop_when_folded = {v}"),
+            )
+        };
+        assert!(!parse(&spreading()).unwrap().liquid().unwrap().stop_when_folded);
+        assert!(parse(&with("true")).unwrap().liquid().unwrap().stop_when_folded);
+        assert!(!parse(&with("false")).unwrap().liquid().unwrap().stop_when_folded);
+        // A free drop may fold too: the standalone run checks it as well.
+        let free = FREE.replace("mesh = \"mesh1\"", "mesh = \"mesh1\"\nstop_when_folded = true");
+        assert!(parse(&free).unwrap().liquid().unwrap().stop_when_folded);
+        for bad in ["1", "\"yes\""] {
+            let msg = parse(&with(bad)).unwrap_err().to_string();
+            assert!(msg.contains("stop_when_folded") && msg.contains("bool"), "{bad}: {msg}");
+        }
+    }
+
+    #[test]
     fn rezone_threshold_is_a_scaled_jacobian_in_range() {
         let with = |q: &str| {
             spreading().replace(

@@ -86,6 +86,11 @@ pub struct LiquidPlan {
     pub rezone_smoothing: RezoneSmoothing,
     /// What a rezone does with the contact line (`liquid.rezone_contact_line`).
     pub rezone_contact_line: RezoneContactLine,
+    /// Stop the run with the step guard's message once an element's corner
+    /// has folded (smallest scaled Jacobian below zero), checked before every
+    /// step (`liquid.stop_when_folded`, false by default: the run goes on,
+    /// and the coupler warns and reports when the fold came).
+    pub stop_when_folded: bool,
 }
 
 /// The range of `liquid.rezone_below_quality`: a fresh cube-sphere drop
@@ -819,6 +824,7 @@ fn liquid(origin: &str, base_dir: &Path, mut table: toml::Table, gamma_gl: f64) 
             (s, _) => s.unwrap_or_default(),
         },
         rezone_contact_line,
+        stop_when_folded: common.stop_when_folded.unwrap_or(false),
     })
 }
 
