@@ -600,24 +600,23 @@ impl LiquidSolver {
     /// The smallest scaled Jacobian of the mesh with its nodes at `x` (m),
     /// as [`Self::min_scaled_jacobian`].
     pub fn min_scaled_jacobian_at(&self, x: &[Vec3]) -> f64 {
+        self.scaled_jacobians_at(x).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Each element's smallest corner scaled Jacobian with its nodes at `x`, in element order.
+    fn scaled_jacobians_at<'a>(&'a self, x: &'a [Vec3]) -> impl Iterator<Item = f64> + 'a {
         self.model
             .mesh
             .elements
             .iter()
             .map(|e| fem::quality::scaled_jacobian(&e.map(|n| x[n])))
-            .fold(f64::INFINITY, f64::min)
     }
 
     /// The element with the smallest scaled Jacobian at the current
     /// positions and that value (the lowest index among equals); `None`
     /// for a mesh without elements.
     pub fn worst_element(&self) -> Option<(usize, f64)> {
-        let x = &self.state.positions_m;
-        self.model
-            .mesh
-            .elements
-            .iter()
-            .map(|e| fem::quality::scaled_jacobian(&e.map(|n| x[n])))
+        self.scaled_jacobians_at(&self.state.positions_m)
             .enumerate()
             .fold(None, |best: Option<(usize, f64)>, (i, q)| match best {
                 Some((_, b)) if q >= b || q.is_nan() => best,

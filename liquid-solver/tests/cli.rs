@@ -163,6 +163,41 @@ fn unstable_run_exits_with_code_3_and_keeps_its_output() {
     assert!(std::fs::read_to_string(out.join("liquid.csv")).unwrap().lines().count() >= 2);
 }
 
+/// A standalone drop that folds: a 2 x 20 x 2 nm water needle with a
+/// hundredth of water's viscosity snaps back and folds an element's corner
+/// at about 15 ps (its Gauss points invert only at 38.7 ps, where the step
+/// guard stops it). Without `liquid.stop_when_folded` the run to 20 ps
+/// finishes; with it the run stops with exit code 3 before the step that
+/// would go on from the folded mesh (measured: step 761, 15.22 ps,
+/// element 1449 at -0.001), naming the element and the key, and keeps its
+/// output.
+#[test]
+fn a_folded_corner_stops_a_standalone_run_when_the_scene_asks() {
+    let needle = std::fs::read_to_string(scenes_dir().join("ellipsoid-relaxation.toml"))
+        .unwrap()
+        .replace("semi_axes_m = [5.0e-9, 7.5e-9, 5.0e-9]", "semi_axes_m = [2.0e-9, 20.0e-9, 2.0e-9]")
+        .replace("viscosity_pa_s = 0.6e-3", "viscosity_pa_s = 1.0e-5")
+        .replace("end_time_s = 4.0e-10", "end_time_s = 2.0e-11");
+    assert!(needle.contains("20.0e-9") && needle.contains("1.0e-5"), "the shipped scene changed");
+    let (output, _out, _dir) = run_binary(&needle, "needle");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let text = needle.replace("bulk_modulus_pa = 2.2e9", "bulk_modulus_pa = 2.2e9\nstop_when_folded = true");
+    let (output, out, _dir) = run_binary(&text, "needle-stop");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(3), "{stderr}");
+    for needle in ["folded element", "in element", "liquid.stop_when_folded"] {
+        assert!(stderr.contains(needle), "{needle}: {stderr}");
+    }
+    let s = summary(&out);
+    assert_eq!(s["status"], "unstable");
+    let t = number(&s, "end_time_s");
+    assert!((1.2e-11..1.8e-11).contains(&t), "stopped at {t:e} s");
+    assert!(std::fs::read_to_string(out.join("liquid.pvd"))
+        .unwrap()
+        .trim_end()
+        .ends_with("</VTKFile>"));
+}
+
 #[test]
 fn scene_with_a_substrate_is_refused_with_the_key() {
     let text = SMALL.replace("l2_perturbation = 0.05\n", "").replace("[capillarity]", "[substrate]\nkind = \"rigid-plate\"\n[adhesion]\nsigma_m = 3.05e-10\nepsilon_j = 8.4725e-21\nbeta_liquid_per_m3 = 3.33e28\nbeta_solid_per_m3 = 8.47e28\ncutoff_m = 1.5e-9\n[capillarity]\ntarget_contact_angle_deg = 50.0");
