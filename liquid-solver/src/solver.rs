@@ -634,8 +634,9 @@ impl LiquidSolver {
             Some((e, q)) if q < 0.0 => Err(self.instability(
                 Cause::Folded {
                     measure: format!(
-                        "smallest corner scaled Jacobian {q:.3}: its map is no longer one-to-one; a rezone \
-                         (liquid.rezone_below_quality) may keep the mesh from folding, or leave \
+                        "smallest corner scaled Jacobian {q:.3}: its map is no longer one-to-one; in a scene \
+                         with a substrate a rezone (liquid.rezone_below_quality) may keep the mesh from \
+                         folding, a free drop may need a finer mesh or more viscosity; or leave \
                          liquid.stop_when_folded unset to run on with the fold"
                     ),
                 },
