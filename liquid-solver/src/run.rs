@@ -103,7 +103,11 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunReport, LiquidError> {
         _ => false,
     };
     for i in 0..n_steps {
-        if let Err(e) = (if stop_when_folded { solver.check_folded() } else { Ok(()) }).and_then(|_| solver.step()) {
+        let stepped = match stop_when_folded {
+            true => solver.check_folded().and_then(|()| solver.step()),
+            false => solver.step(),
+        };
+        if let Err(e) = stepped {
             failure = Some(e);
             break;
         }
