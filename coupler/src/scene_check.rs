@@ -116,6 +116,8 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                     crate::wetting::cap_under_line_tension(volume, young_deg, line).map(|c| c.0)
                 });
             json!({
+                "refresh_gap_fraction": adhesion.refresh_gap_fraction,
+                "refresh_distance_m": adhesion.refresh_distance_m(Role::Liquid),
                 "work_of_adhesion_j_per_m2": switch.work_of_adhesion_j_per_m2(),
                 "equilibrium_gap_m": switch.equilibrium_gap_m(),
                 "gamma_gl_n_per_m": gamma_gl,
@@ -242,6 +244,13 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
                 String::new()
             }
         );
+        if a.refresh_gap_fraction > 0.0 {
+            println!(
+                "  held:      the adhesion integral is held until a node it reaches moves {:.4e} m (adhesion.refresh_gap_fraction {} of the equilibrium gap)",
+                a.refresh_distance_m(Role::Liquid),
+                a.refresh_gap_fraction
+            );
+        }
     }
     let w = &r["wetting"];
     if !w.is_null() {

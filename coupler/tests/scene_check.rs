@@ -89,6 +89,26 @@ fn the_rezone_and_fold_keys_are_shown() {
 }
 
 #[test]
+fn the_held_integral_is_shown() {
+    let spreading = repo().join("scenes/droplet-spreading.toml");
+    assert_eq!(json_of(&spreading)["wetting"]["refresh_gap_fraction"], 0.0);
+    let text = std::fs::read_to_string(&spreading).unwrap();
+    let (path, _dir) = scene_file(
+        "held",
+        &text.replace("cutoff_m = 1.5e-9", "cutoff_m = 1.5e-9\nrefresh_gap_fraction = 0.01"),
+    );
+    let w = &json_of(&path)["wetting"];
+    assert_eq!(w["refresh_gap_fraction"], 0.01, "{w}");
+    let d = w["refresh_distance_m"].as_f64().unwrap();
+    assert!((d - 0.01 * w["equilibrium_gap_m"].as_f64().unwrap()).abs() < 1e-25, "{w}");
+    let printed = String::from_utf8_lossy(&check(&[path.to_str().unwrap()]).stdout).into_owned();
+    assert!(
+        printed.contains("held:      the adhesion integral is held until a node it reaches moves 1.94"),
+        "{printed}"
+    );
+}
+
+#[test]
 fn every_shipped_scene_validates() {
     let mut n = 0;
     for entry in std::fs::read_dir(repo().join("scenes")).unwrap() {

@@ -31,6 +31,18 @@
 //! price is energy: the model misses how the force changes along the
 //! surface within a step (see the README's *Time step*).
 //!
+//! # The integral held over several steps
+//! With `adhesion.refresh_gap_fraction` against a meshed partner the
+//! integral's rule and energy densities are held from step to step, each
+//! density moved by the plate law's derivative for its point's change of
+//! gap, until a point of the rule or a partner node the partner's adhesion
+//! reached has moved that fraction of the equilibrium gap
+//! ([`HeldAdhesion`]); the wetting, the wall model and the substeps are as
+//! always. The observables still take the integral at the recorded
+//! positions, while the solid reports the loads it applied, so the
+//! recorded imbalance compares the solid's loads, held or not, with the
+//! liquid's integral.
+//!
 //! # Several partners
 //! A rigid sphere may come with a support plate (the §4(c) probe tip over
 //! a film, `InterfaceState::partners`). Each partner is prepared and gets
@@ -63,7 +75,7 @@ use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
 use interface::adhesion::{
-    equilibrium_gap_truncated, plate_energy_truncated, LinearWall, LjParams, PreparedPartner, TargetLoads, WettingSwitch,
+    equilibrium_gap_truncated, plate_energy_truncated, HeldAdhesion, LinearWall, LjParams, PreparedPartner, TargetLoads, WettingSwitch,
 };
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
@@ -216,6 +228,14 @@ pub struct LiquidParticipant {
     /// Refuse to step a mesh with a folded corner (`liquid.stop_when_folded`;
     /// [`LiquidSolver::check_folded`] before each coupling step).
     stop_when_folded: bool,
+    /// How far a node the adhesion reaches may move before the integral is
+    /// taken again, m (`adhesion.refresh_gap_fraction`; 0: every step).
+    refresh_m: f64,
+    /// The last integral, held while its points and the partner's nodes
+    /// stay within `refresh_m` (a meshed partner only; [`HeldAdhesion`]).
+    held: Option<HeldAdhesion>,
+    /// Coupling steps that took the adhesion integral.
+    integrals: u64,
 }
 
 /// When the liquid rezones its mesh ([`crate::rezone`]) and what the
@@ -326,9 +346,17 @@ impl RezonePolicy {
 }
 
 /// What a checkpoint holds besides the solver: the interface, the step
-/// limits (stable, bulk, substep, approach), the sphere's impulse and the
-/// rezone policy.
-type Checkpoint = (LiquidState, InterfaceState, [f64; 4], Vec3, Option<RezonePolicy>);
+/// limits (stable, bulk, substep, approach), the sphere's impulse, the
+/// rezone policy, the held adhesion integral and the count of integrals.
+type Checkpoint = (
+    LiquidState,
+    InterfaceState,
+    [f64; 4],
+    Vec3,
+    Option<RezonePolicy>,
+    Option<HeldAdhesion>,
+    u64,
+);
 
 pub use interface::guard::APPROACH_GAP_FRACTION;
 
@@ -383,6 +411,7 @@ impl LiquidParticipant {
             // The cap fit stays as far from the contact zone, measured in the
             // coarse-grained law's own lengths.
             p.cap_fit_height_m = CAP_FIT_HEIGHT_M * adhesion.coarse_graining_eta;
+            p.refresh_m = adhesion.refresh_distance_m(Role::Liquid);
         }
         p.deformation_axis = (build.l2_perturbation != 0.0).then_some(build.perturbation_axis);
         let liquid = match &plan.bodies {
@@ -474,6 +503,9 @@ impl LiquidParticipant {
             rezone: None,
             stop_when_folded: false,
             cube_rows: None,
+            refresh_m: 0.0,
+            held: None,
+            integrals: 0,
         };
         p.gather();
         p
@@ -805,11 +837,26 @@ impl Participant for LiquidParticipant {
             None => Vec::new(),
         };
         let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
-        self.loads = prepared
-            .iter()
-            .map(|p| p.target_loads(x, faces))
-            .collect::<Result<_, _>>()
-            .map_err(|e| ParticipantError::Partner(e.to_string()))?;
+        // The last integral is held while none of its points and no partner
+        // node it watches has moved far (a meshed partner only: the rigid
+        // bodies' closed forms are cheap).
+        let holdable = self.refresh_m > 0.0 && matches!(prepared[..], [PreparedPartner::Mesh(_)]);
+        let held = match (&self.held, holdable) {
+            (Some(h), true) => h.loads(x, faces, &prepared[0], &partner.positions, self.refresh_m),
+            _ => None,
+        };
+        match held {
+            Some(loads) => self.loads = vec![loads],
+            None => {
+                self.loads = prepared
+                    .iter()
+                    .map(|p| p.target_loads(x, faces))
+                    .collect::<Result<_, _>>()
+                    .map_err(|e| ParticipantError::Partner(e.to_string()))?;
+                self.integrals += u64::from(!prepared.is_empty());
+                self.held = holdable.then(|| HeldAdhesion::new(&self.loads[0], &prepared[0], &partner.positions, &partner.tractions));
+            }
+        }
         let r = match &pool {
             Some(p) => p.install(|| self.take_step(dt, &prepared)),
             None => self.take_step(dt, &prepared),
@@ -869,13 +916,17 @@ impl Participant for LiquidParticipant {
             [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s],
             self.sphere_impulse,
             self.rezone,
+            self.held.clone(),
+            self.integrals,
         ));
     }
 
     fn restore_checkpoint(&mut self) {
-        let (s, i, dt, impulse, rezone) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
+        let (s, i, dt, impulse, rezone, held, integrals) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
         self.sphere_impulse = *impulse;
         self.rezone = *rezone;
+        self.held = held.clone();
+        self.integrals = *integrals;
         self.solver.restore(s.clone()).expect("checkpoint of this solver");
         self.state.assign(i);
         [self.stable_dt_s, self.bulk_dt_s, self.substep_dt_s, self.approach_dt_s] = *dt;
@@ -922,6 +973,9 @@ impl Participant for LiquidParticipant {
             o.insert(format!("adhesion_force_{axis}_n"), force[k]);
         }
         o.insert("adhesion_force_abs_n".into(), force_abs);
+        if self.refresh_m > 0.0 {
+            o.insert("adhesion_integrals".into(), self.integrals as f64);
+        }
         let wf = self.solver.wetting_force();
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             o.insert(format!("wetting_force_{axis}_n"), wf[k]);

@@ -361,3 +361,80 @@ fn the_contact_is_measured_from_the_liquids_base() {
     assert!((o["base_radius_m"] / b - 1.0).abs() < 1e-6, "{}", o["base_radius_m"]);
     assert!((o["apex_height_m"] / apex - 1.0).abs() < 1e-6, "{}", o["apex_height_m"]);
 }
+
+/// [`SCENE`] on elastic copper (the copper's keys of the default scene),
+/// holding the adhesion integral until a node moves `fraction` of the
+/// equilibrium gap (0: the integral every step).
+fn held_plan(fraction: f64) -> Plan {
+    let copper = "kind = \"elastic\"\nradius_m = 20.0e-9\nheight_m = 4.5e-9\ntop_z_m = 0.0\ndivisions = [18, 9, 3]\n\
+                  density_kg_per_m3 = 8940.0\nyoungs_modulus_pa = 1.2e11\npoisson_ratio = 0.34";
+    let scene = SCENE.replace("kind = \"rigid-plate\"\ntop_z_m = 0.0", copper).replace(
+        "cutoff_m = 1.5e-9",
+        &format!("cutoff_m = 1.5e-9\nrefresh_gap_fraction = {fraction}"),
+    );
+    Plan::from_toml_str(&scene, "drop-above-copper", Path::new(".")).unwrap()
+}
+
+/// The copper's top as its participant sends it: a flat 12 x 12 nm grid of
+/// 0.5 nm faces at height `z`, every node reached by its adhesion (a
+/// non-zero traction).
+fn copper_top(z: f64) -> InterfaceState {
+    let (n, h) = (24usize, 0.5e-9);
+    let half = 0.5 * h * n as f64;
+    let x: Vec<Vec3> = (0..=n)
+        .flat_map(|j| (0..=n).map(move |i| Vec3::new(-half + h * i as f64, -half + h * j as f64, z)))
+        .collect();
+    let id = |i: usize, j: usize| (i + (n + 1) * j) as u32;
+    let faces: Vec<[u32; 4]> = (0..n * n)
+        .map(|k| {
+            let (i, j) = (k % n, k / n);
+            [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]
+        })
+        .collect();
+    let v = vec![Vec3::zeros(); x.len()];
+    let mut s = InterfaceState::mesh(0.0, faces.into(), x, v);
+    s.tractions = vec![Vec3::new(0.0, 0.0, -1e6); s.positions.len()];
+    s
+}
+
+/// The held integral follows the copper: the drop's first steps of its fall
+/// (its nodes move by less than a picometre) over a copper top that rises
+/// by 1.2 pm after two steps. The held run takes its integral once, since
+/// no point has moved by 1.94 pm, and its adhesion force at the last
+/// step's start follows the integral's change since the first step (the
+/// rise pulls 0.9 % harder on the drop) to 2 % of that change (0.56 %
+/// measured); the densities of the first integral kept as they were would
+/// miss all of it. Once the copper has risen by 3 pm the integral is taken
+/// again.
+#[test]
+fn a_held_integral_follows_the_copper_until_it_moves_too_far() {
+    let dt = 10e-15;
+    let mut every = LiquidParticipant::from_plan(&held_plan(0.0)).unwrap();
+    let mut held = LiquidParticipant::from_plan(&held_plan(0.01)).unwrap();
+    assert!(
+        !every.observables().contains_key("adhesion_integrals"),
+        "the count is for held runs"
+    );
+    let mut first = Vec3::zeros();
+    for top in [0.0, 0.0, 1.2e-12, 1.2e-12].map(copper_top) {
+        every.advance(dt, &top).unwrap();
+        held.advance(dt, &top).unwrap();
+        if first == Vec3::zeros() {
+            first = every.state().force;
+        }
+        println!("integral {:e} N, held {:e} N", every.state().force.z, held.state().force.z);
+    }
+    assert_eq!(held.observables()["adhesion_integrals"], 1.0);
+    let (change, off) = (
+        (every.state().force - first).norm(),
+        (held.state().force - every.state().force).norm(),
+    );
+    println!(
+        "change since the first step {change:e} N of {:e} N, held off by {off:e} N",
+        first.norm()
+    );
+    assert!(change > 0.005 * first.norm(), "the rise matters: {change:e} N");
+    assert!(off < 0.02 * change, "{off:e} N against {change:e} N");
+    held.advance(dt, &copper_top(3e-12)).unwrap();
+    assert_eq!(held.observables()["adhesion_integrals"], 2.0);
+}

@@ -63,7 +63,7 @@ pub use fem::SurfacePoint;
 pub use interface::guard::{Cause, Instability};
 pub use material::SvkMaterial;
 pub use rigid::{MotionPath, RigidPlate, RigidSphere};
-pub use substrate::{Adhesion, Substrate, SubstrateCheckpoint};
+pub use substrate::{Adhesion, Holding, Substrate, SubstrateCheckpoint};
 pub use surface::SurfaceParams;
 
 /// A point or vector in 3-D, SI units of its field.

@@ -22,9 +22,9 @@
 
 use crate::config::SolidConfig;
 use crate::ridge::surface_relief;
-use crate::substrate::{Substrate, SubstrateCheckpoint};
+use crate::substrate::{Holding, Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{equilibrium_gap_truncated, LinearWall, LjParams, WettingReaction};
+use interface::adhesion::{equilibrium_gap_truncated, HeldAdhesion, LinearWall, LjParams, WettingReaction};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
@@ -43,7 +43,7 @@ pub struct SolidParticipant {
     wetting_force: Vec3,
     faces: Arc<[Face]>,
     state: InterfaceState,
-    checkpoint: Option<(SubstrateCheckpoint, InterfaceState)>,
+    checkpoint: Option<(SubstrateCheckpoint, InterfaceState, Option<HeldAdhesion>, u64)>,
     /// Σ_q |t_q| da_q of the last step's adhesion (own or partner points), N.
     force_abs_n: f64,
     /// A sphere's support plate: its share of the last step's adhesion reaction, N.
@@ -51,6 +51,14 @@ pub struct SolidParticipant {
     /// The interface nodes at the start (after the static start), m: what
     /// the wetting ridge is measured against.
     start_positions: Vec<Vec3>,
+    /// How far a node the adhesion reaches may move before the integral is
+    /// taken again, m (`adhesion.refresh_gap_fraction`; 0: every step).
+    refresh_m: f64,
+    /// The last integral, held while its points and the liquid's nodes
+    /// stay within `refresh_m` (elastic substrates; [`HeldAdhesion`]).
+    held: Option<HeldAdhesion>,
+    /// Coupling steps that took the adhesion integral (elastic).
+    integrals: u64,
 }
 
 fn participant_error(e: SolidError) -> ParticipantError {
@@ -67,6 +75,10 @@ impl SolidParticipant {
     pub fn from_plan(plan: &Plan) -> Result<Self, SolidError> {
         let cfg = SolidConfig::from_plan(plan)?;
         let sub = Substrate::build(&cfg.substrate)?;
+        let refresh_m = match &plan.bodies {
+            Bodies::Wetting { adhesion, .. } => adhesion.refresh_distance_m(Role::Solid),
+            _ => 0.0,
+        };
         let (law, wetting) = match &plan.bodies {
             Bodies::Wetting {
                 adhesion, liquid, wetting, ..
@@ -80,7 +92,9 @@ impl SolidParticipant {
             }
             _ => (None, None),
         };
-        Ok(Self::new(sub, law).with_wetting(wetting))
+        let mut p = Self::new(sub, law).with_wetting(wetting);
+        p.refresh_m = refresh_m;
+        Ok(p)
     }
 
     /// The same participant with the reaction of the liquid's wetting
@@ -113,6 +127,9 @@ impl SolidParticipant {
             checkpoint: None,
             force_abs_n: 0.0,
             support_force: Vec3::zeros(),
+            refresh_m: 0.0,
+            held: None,
+            integrals: 0,
         }
     }
 
@@ -170,9 +187,16 @@ impl Participant for SolidParticipant {
         let mut force = Vec3::zeros();
         match (partner.mesh_parts(), &self.law) {
             (Some((pos, faces)), Some(law)) => {
-                let a = self
+                // An elastic substrate holds its last integral while no point
+                // of it and no liquid node it reached has moved far.
+                let holding = (self.refresh_m > 0.0 && self.sub.geometry() == Geometry::Mesh).then(|| Holding {
+                    held: self.held.as_ref(),
+                    distance_m: self.refresh_m,
+                    partner_tractions: &partner.tractions,
+                });
+                let mut a = self
                     .sub
-                    .adhesion_from_partner(law, pos, faces, self.wetting.as_ref())
+                    .adhesion_holding(law, pos, faces, self.wetting.as_ref(), holding)
                     .map_err(participant_error)?;
                 force = a.force;
                 self.support_force = a.support_force;
@@ -180,6 +204,10 @@ impl Participant for SolidParticipant {
                 self.force_abs_n = a.force_abs_n;
                 if self.sub.geometry() == Geometry::Mesh {
                     self.state.tractions = nodal_tractions(&self.faces, self.state.node_count(), &a.face_sums).0;
+                }
+                if a.integral {
+                    self.integrals += 1;
+                    self.held = a.held.take();
                 }
             }
             _ => {
@@ -210,13 +238,15 @@ impl Participant for SolidParticipant {
     }
 
     fn save_checkpoint(&mut self) {
-        self.checkpoint = Some((self.sub.checkpoint(), self.state.clone()));
+        self.checkpoint = Some((self.sub.checkpoint(), self.state.clone(), self.held.clone(), self.integrals));
     }
 
     fn restore_checkpoint(&mut self) {
-        let (c, s) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
+        let (c, s, held, integrals) = self.checkpoint.as_ref().expect("restore_checkpoint without save_checkpoint");
         self.sub.restore(c);
         self.state.assign(s);
+        self.held = held.clone();
+        self.integrals = *integrals;
     }
 
     fn observables(&self) -> Observables {
@@ -229,6 +259,9 @@ impl Participant for SolidParticipant {
             o.insert(format!("adhesion_force_{axis}_n"), self.state.force[k]);
         }
         o.insert("adhesion_force_abs_n".into(), self.force_abs_n);
+        if self.refresh_m > 0.0 && self.state.geometry == Geometry::Mesh {
+            o.insert("adhesion_integrals".into(), self.integrals as f64);
+        }
         if self.state.support.is_some() {
             // The two bodies' shares of the adhesion reaction.
             let sphere = self.sub.reaction_force();
@@ -265,6 +298,71 @@ mod tests {
     use super::*;
     use std::path::Path;
 
+    /// The liquid as its participant sends it: a flat 2 nm square of 0.5 nm
+    /// faces at height `z` over the copper's centre, facing down, every node
+    /// reached by its adhesion (a non-zero traction).
+    fn liquid_patch(z: f64) -> InterfaceState {
+        let (half, n) = (1e-9, 4usize);
+        let mut pos = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let s = |k: usize| -half + 2.0 * half * k as f64 / n as f64;
+                pos.push(Vec3::new(s(i), s(j), z));
+            }
+        }
+        let id = |i: usize, j: usize| (i + (n + 1) * j) as u32;
+        let faces: Vec<Face> = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k % n, k / n);
+                [id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)]
+            })
+            .collect();
+        let velocities = vec![Vec3::zeros(); pos.len()];
+        let mut s = InterfaceState::mesh(0.0, Arc::from(faces), pos, velocities);
+        s.tractions = vec![Vec3::new(0.0, 0.0, 1e6); s.positions.len()];
+        s
+    }
+
+    /// Under a liquid patch at 0.22 nm that comes down by 1 pm after two
+    /// steps, the default scene's copper with `refresh_gap_fraction = 0.01`
+    /// holds its first integral (nothing has moved by 1.94 pm) and its
+    /// adhesion force follows the integral's change (the patch pulls 1.2 %
+    /// harder) to 25 % of it (16 % measured: the patch is smaller than the
+    /// cutoff, so the copper under it feels less than a plate, and its
+    /// density changes less than the plate law's derivative says; the
+    /// liquid's test over a copper top, `liquid-solver/tests/participant.rs`,
+    /// follows to 0.6 %); once the patch has come down by 3 pm the
+    /// integral is taken again.
+    #[test]
+    fn the_copper_holds_its_integral_while_the_liquid_stays_near() {
+        let dt = 10e-15;
+        let text = include_str!("../../scenes/droplet-spreading.toml")
+            .replace("cutoff_m = 1.5e-9", "cutoff_m = 1.5e-9\nrefresh_gap_fraction = 0.01");
+        let plan = Plan::from_toml_str(&text, "droplet-spreading.toml", Path::new("../scenes")).unwrap();
+        let mut held = SolidParticipant::from_plan(&plan).unwrap();
+        // The same copper (one static start: it is the slow part) taking its integral every step.
+        let mut every = SolidParticipant::new(held.sub.clone(), held.law).with_wetting(held.wetting);
+        assert!(!every.observables().contains_key("adhesion_integrals"));
+        let mut first = Vec3::zeros();
+        for z in [0.22e-9, 0.22e-9, 0.219e-9, 0.219e-9] {
+            every.advance(dt, &liquid_patch(z)).unwrap();
+            held.advance(dt, &liquid_patch(z)).unwrap();
+            if first == Vec3::zeros() {
+                first = every.state().force;
+            }
+        }
+        assert_eq!(held.observables()["adhesion_integrals"], 1.0);
+        let (change, off) = (
+            (every.state().force - first).norm(),
+            (held.state().force - every.state().force).norm(),
+        );
+        println!("change {change:e} N of {:e} N, held off by {off:e} N", first.norm());
+        assert!(change > 0.005 * first.norm(), "the patch's move matters: {change:e} N");
+        assert!(off < 0.25 * change, "{off:e} N against {change:e} N");
+        held.advance(dt, &liquid_patch(0.217e-9)).unwrap();
+        assert_eq!(held.observables()["adhesion_integrals"], 2.0);
+    }
+
     /// The wetting ridge counts only the nodes the liquid's adhesion
     /// reaches: a node of the rim raised as a wave would raise it is not the
     /// ridge, the nodes under a liquid patch are.
@@ -289,29 +387,12 @@ mod tests {
         let v = e.velocities().to_vec();
         e.set_initial(&x, &v).unwrap();
 
-        // A flat 2 nm square of liquid, 0.3 nm above the copper's centre, facing down.
-        let (half, n, z) = (1e-9, 4usize, 0.3e-9);
-        let mut pos = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let s = |k: usize| -half + 2.0 * half * k as f64 / n as f64;
-                pos.push(Vec3::new(s(i), s(j), z));
-            }
-        }
-        let id = |i: usize, j: usize| (i + (n + 1) * j) as u32;
-        let faces: Vec<Face> = (0..n * n)
-            .map(|k| {
-                let (i, j) = (k % n, k / n);
-                [id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)]
-            })
-            .collect();
-        let velocities = vec![Vec3::zeros(); pos.len()];
-        let partner = InterfaceState::mesh(0.0, Arc::from(faces), pos, velocities);
+        let partner = liquid_patch(0.3e-9);
         p.advance(1e-15, &partner).unwrap();
         let o = p.observables();
         let (h, r) = (o["ridge_height_m"], o["ridge_radius_m"]);
         println!("ridge {h:e} m at {r:e} m, dip {:e} m", o["dip_depth_m"]);
         assert!(h > 0.0 && h < 1e-12, "the pulled nodes' rise after 1 fs, not the rim's 5 pm: {h:e}");
-        assert!(r < half * 2f64.sqrt() + 1.6e-9, "under the patch, not at the rim: {r:e} m");
+        assert!(r < 1e-9 * 2f64.sqrt() + 1.6e-9, "under the patch, not at the rim: {r:e} m");
     }
 }

@@ -16,7 +16,7 @@ use crate::rigid::{RigidPlate, RigidSphere};
 use crate::statics::{solve_static, StaticOptions};
 use crate::{SolidError, Vec3};
 use fem::{SurfacePoint, SurfaceQuadrature};
-use interface::adhesion::{LinearWall, LjParams, Partner, PartnerMesh, PreparedPartner, TargetLoads, WettingReaction};
+use interface::adhesion::{HeldAdhesion, LinearWall, LjParams, Partner, PartnerMesh, PreparedPartner, TargetLoads, WettingReaction};
 use interface::exchange::{Face, Geometry, InterfaceState};
 
 /// A substrate of any kind.
@@ -73,6 +73,24 @@ pub struct Adhesion {
     /// A sphere's support plate: its share of `force`, the reaction of the
     /// partner's tractions from the plate, N (zero otherwise).
     pub support_force: Vec3,
+    /// Whether the integral was taken (false: held loads were used).
+    pub integral: bool,
+    /// The integral taken, held for the next steps (elastic, with
+    /// [`Holding`]).
+    pub held: Option<HeldAdhesion>,
+}
+
+/// How [`Substrate::adhesion_holding`] may hold an elastic substrate's
+/// adhesion integral.
+#[derive(Clone, Copy, Debug)]
+pub struct Holding<'a> {
+    /// The integral held so far, if any.
+    pub held: Option<&'a HeldAdhesion>,
+    /// How far its points and the watched partner nodes may move, m.
+    pub distance_m: f64,
+    /// The partner's reported tractions, Pa, one per partner node: a new
+    /// integral watches the nodes with a non-zero one.
+    pub partner_tractions: &'a [Vec3],
 }
 
 impl Adhesion {
@@ -85,6 +103,8 @@ impl Adhesion {
             force_abs_n: 0.0,
             wetting_force: Vec3::zeros(),
             support_force: Vec3::zeros(),
+            integral: true,
+            held: None,
         }
     }
 
@@ -99,6 +119,8 @@ impl Adhesion {
             force_abs_n,
             wetting_force: Vec3::zeros(),
             support_force: Vec3::zeros(),
+            integral: true,
+            held: None,
         }
     }
 }
@@ -279,6 +301,23 @@ impl Substrate {
         faces: &[Face],
         wetting: Option<&WettingReaction>,
     ) -> Result<Adhesion, SolidError> {
+        self.adhesion_holding(law, positions, faces, wetting, None)
+    }
+
+    /// [`Self::adhesion_from_partner`], where an elastic substrate may hold
+    /// its adhesion integral ([`HeldAdhesion`], `adhesion.refresh_gap_fraction`):
+    /// with `holding`, the held loads of `holding.held` are used while they
+    /// hold, else the integral is taken and returned held
+    /// ([`Adhesion::held`]). The wetting reaction and the wall model are
+    /// taken as always. The rigid kinds and none take theirs every time.
+    pub fn adhesion_holding(
+        &mut self,
+        law: &LjParams,
+        positions: &[Vec3],
+        faces: &[Face],
+        wetting: Option<&WettingReaction>,
+        holding: Option<Holding>,
+    ) -> Result<Adhesion, SolidError> {
         let rigid_points = |shape: Partner| -> Result<(SurfaceQuadrature, Vec<SurfacePoint>), SolidError> {
             let rule = PreparedPartner::new(law, &shape)?.target_quadrature(positions, faces);
             let points = rule.points(positions, faces);
@@ -289,11 +328,23 @@ impl Substrate {
                 let partner = PreparedPartner::new(law, &Partner::Mesh { positions, faces })?;
                 let x = e.positions();
                 let quads = &e.interface().quads;
+                let kept = holding
+                    .as_ref()
+                    .and_then(|h| h.held?.loads(x, quads, &partner, positions, h.distance_m));
+                let integral = kept.is_none();
+                let loads = match kept {
+                    Some(loads) => loads,
+                    None => partner.target_loads(x, quads)?,
+                };
+                let held = match (&holding, integral) {
+                    (Some(h), true) => Some(HeldAdhesion::new(&loads, &partner, positions, h.partner_tractions)),
+                    _ => None,
+                };
                 let TargetLoads {
                     rule,
                     points,
                     tractions: t,
-                } = partner.target_loads(x, quads)?;
+                } = loads;
                 let mut f = vec![Vec3::zeros(); x.len()];
                 rule.add_forces(quads, &points, &t, &mut f);
                 let force = f.iter().sum();
@@ -321,6 +372,8 @@ impl Substrate {
                 e.set_point_tractions(&vec![Vec3::zeros(); e.interface().n_points()])?;
                 Ok(Adhesion {
                     wetting_force,
+                    integral,
+                    held,
                     ..Adhesion::new(t, points, &rule, force)
                 })
             }

@@ -25,8 +25,10 @@
 //! guard stopped the run (README, *The longer steps met a coupling
 //! instability*).
 
-use super::{equilibrium_gap_truncated, plate_gap_stiffness_truncated, PreparedPartner};
-use fem::Vec3;
+use super::{equilibrium_gap_truncated, plate_gap_stiffness_truncated, PreparedPartner, TargetLoads};
+use fem::surface::FaceNodes;
+use fem::{SurfaceQuadrature, Vec3};
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 /// One node's spring of a [`LinearWall`].
@@ -110,6 +112,130 @@ impl LinearWall {
     }
 }
 
+/// A body's adhesion integral held over several coupling steps
+/// (`adhesion.refresh_gap_fraction`).
+///
+/// Once a drop spreads slowly, its surface and the partner's move by a
+/// fraction of a picometre per coupling step, while the integral over the
+/// partner costs most of the step. So the target rule of the last integral
+/// and its energy densities u_q are kept, each with the plate law's
+/// derivative at its point's gap for the change of that gap since then
+/// (the gap to the partner as it is now, so the partner's own motion is in
+/// it too),
+///
+///   u_q = u_q(ref) + dp_c/dg(max(g_q(ref), a_c / 2)) (g_q − g_q(ref)),
+///   t_q = −u_q n_q,
+///
+/// at the rule's points on the body as it is now (a_c the equilibrium gap;
+/// against a flat partner u is the plate law's p_c of the gap, so this is
+/// its linearisation), until a point of the rule or a partner node the
+/// partner's own adhesion reached has moved farther than the given
+/// distance: then the integral is taken again. A closest-point query per
+/// point costs a tenth of the integral.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeldAdhesion {
+    rule: SurfaceQuadrature,
+    /// The rule's points at the integral, m.
+    points: Vec<Vec3>,
+    /// The energy density at each point then, J/m³, and its derivative in
+    /// the point's gap, J/m⁴ (0 where the point had no gap).
+    u: Vec<f64>,
+    du_dg: Vec<f64>,
+    /// Each point's gap then, m (NaN: beyond the cutoff).
+    gaps: Vec<f64>,
+    /// The partner's interface node positions at the integral, m, and the
+    /// nodes watched: those its own adhesion reached (a non-zero reported
+    /// traction).
+    partner: Vec<Vec3>,
+    partner_watched: Vec<usize>,
+}
+
+impl HeldAdhesion {
+    /// Holds the integral `loads` just taken against `partner`, whose
+    /// interface nodes are at `partner_x` (m) with reported tractions
+    /// `partner_t` (Pa).
+    pub fn new(loads: &TargetLoads, partner: &PreparedPartner, partner_x: &[Vec3], partner_t: &[Vec3]) -> Self {
+        let law = *partner.law();
+        let floor = 0.5 * equilibrium_gap_truncated(&law);
+        let gaps: Vec<f64> = loads
+            .points
+            .par_iter()
+            .map(|q| partner.gap(q.x).map_or(f64::NAN, |(g, _)| g))
+            .collect();
+        let du_dg = gaps
+            .iter()
+            .map(|&g| {
+                if g.is_finite() {
+                    plate_gap_stiffness_truncated(&law, g.max(floor))
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        HeldAdhesion {
+            rule: loads.rule.clone(),
+            points: loads.points.iter().map(|q| q.x).collect(),
+            u: loads.tractions.iter().zip(&loads.points).map(|(t, q)| -t.dot(&q.n)).collect(),
+            du_dg,
+            gaps,
+            partner: partner_x.to_vec(),
+            partner_watched: partner_t
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| t.norm_squared() > 0.0)
+                .map(|(n, _)| n)
+                .collect(),
+        }
+    }
+
+    /// The held loads on the body at node positions `x` (m) with `faces`
+    /// (those of the integral) against `partner` as it is now, whose
+    /// interface nodes are at `partner_x` (m); `None` once the largest move
+    /// of a point plus that of a watched partner node since the integral
+    /// exceeds `distance_m` (or a node count changed): then take the
+    /// integral again.
+    pub fn loads<F: FaceNodes>(
+        &self,
+        x: &[Vec3],
+        faces: &[F],
+        partner: &PreparedPartner,
+        partner_x: &[Vec3],
+        distance_m: f64,
+    ) -> Option<TargetLoads> {
+        if partner_x.len() != self.partner.len() || self.rule.face_count() != faces.len() {
+            return None;
+        }
+        let partner_move = self
+            .partner_watched
+            .iter()
+            .map(|&n| (partner_x[n] - self.partner[n]).norm())
+            .fold(0.0, f64::max);
+        let points = self.rule.points(x, faces);
+        let own_move = points.iter().zip(&self.points).map(|(q, p)| (q.x - p).norm()).fold(0.0, f64::max);
+        // A NaN move (a non-finite position) is not a hold either.
+        if (own_move + partner_move).is_nan() || own_move + partner_move > distance_m {
+            return None;
+        }
+        let tractions = points
+            .par_iter()
+            .enumerate()
+            .map(|(k, q)| {
+                let g0 = self.gaps[k];
+                let du = match partner.gap(q.x) {
+                    Some((g, _)) if g0.is_finite() => self.du_dg[k] * (g - g0),
+                    _ => 0.0,
+                };
+                q.n * -(self.u[k] + du)
+            })
+            .collect();
+        Some(TargetLoads {
+            rule: self.rule.clone(),
+            points,
+            tractions,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,5 +273,95 @@ mod tests {
         let m = [3.4e-24, 1.0];
         let k = wall.springs()[0].stiffness;
         assert_eq!(wall.stable_dt_s(&m), 2.0 * (m[0] / k).sqrt());
+    }
+
+    /// A flat grid of `n` x `n` square faces of side `h` (m) at height `z`,
+    /// centred on the axis, facing up or down.
+    fn grid(n: usize, h: f64, z: f64, up: bool) -> (Vec<Vec3>, Vec<[u32; 4]>) {
+        let half = 0.5 * h * n as f64;
+        let x = (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| Vec3::new(-half + h * i as f64, -half + h * j as f64, z)))
+            .collect();
+        let id = |i: usize, j: usize| (i + (n + 1) * j) as u32;
+        let faces = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k % n, k / n);
+                let q = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+                if up {
+                    q
+                } else {
+                    [q[0], q[3], q[2], q[1]]
+                }
+            })
+            .collect();
+        (x, faces)
+    }
+
+    /// A 2 x 2 nm patch of liquid faces above a 10 x 10 nm copper patch at
+    /// 1.1 equilibrium gaps: held over a move of 1 pm towards the copper,
+    /// of either body, the force changes by the plate law's linearisation,
+    /// 4.3 % less than the integral (the law's curvature; the change is
+    /// 2.3 % of the force), the same whichever body moved; a move of both
+    /// counts twice, and beyond the distance, or with another node count,
+    /// nothing is held.
+    #[test]
+    fn a_held_integral_follows_the_gap_of_either_body() {
+        let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
+        let a0 = equilibrium_gap_truncated(&law);
+        let (px, pf) = grid(10, 1e-9, 0.0, true);
+        let (x, faces) = grid(4, 0.5e-9, 1.1 * a0, false);
+        let prepare = |px: &[Vec3]| PreparedPartner::new(&law, &Partner::Mesh { positions: px, faces: &pf }).unwrap();
+        let partner = prepare(&px);
+        let loads = partner.target_loads(&x, &faces).unwrap();
+        let held = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::z(); px.len()]);
+        let d = 1e-12;
+        let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
+        let up: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * d).collect();
+        let same = held.loads(&x, &faces, &partner, &px, 0.0).expect("nothing moved");
+        assert!(same.rule == loads.rule && same.points == loads.points, "the same rule and points");
+        for (a, b) in same.tractions.iter().zip(&loads.tractions) {
+            assert!(
+                (a - b).norm() <= 1e-12 * b.norm(),
+                "held in place, the integral's tractions: {a} against {b}"
+            );
+        }
+        assert!(held.loads(&down, &faces, &partner, &px, 0.99 * d).is_none());
+        assert!(
+            held.loads(&down, &faces, &prepare(&up), &up, 1.99 * d).is_none(),
+            "both bodies' moves add"
+        );
+        assert!(held.loads(&x, &faces, &partner, &px[1..], 1.0).is_none());
+        let total = |l: &TargetLoads| l.force().z;
+        // The own body moved, the partner as it was.
+        let exact = partner.target_loads(&down, &faces).unwrap();
+        let model = held.loads(&down, &faces, &partner, &px, 1.01 * d).unwrap();
+        let (change, held_change) = (total(&exact) - total(&loads), total(&model) - total(&loads));
+        // Over the patch's 4 nm² the plate law's exact change and its
+        // linearisation: the integral and the held loads are those.
+        let g = 1.1 * a0;
+        let plate = 4e-18 * (plate_normal_traction_truncated(&law, g - d) - plate_normal_traction_truncated(&law, g));
+        let linear = -4e-18 * d * plate_gap_stiffness_truncated(&law, g);
+        println!(
+            "force {:e} N; over 1 pm the integral's change {change:e} N (plate law {plate:e}), held {held_change:e} N (linear {linear:e})",
+            total(&loads)
+        );
+        assert!((change - plate).abs() < 1e-9 * plate.abs() && (held_change - linear).abs() < 1e-9 * linear.abs());
+        assert!(
+            change.abs() > 0.02 * total(&loads).abs(),
+            "the move matters: {change:e} of {:e}",
+            total(&loads)
+        );
+        assert!(
+            (held_change - change).abs() < 0.05 * change.abs(),
+            "held {held_change:e} against {change:e}"
+        );
+        // The partner moved instead: the same gaps, the same forces.
+        let moved = held.loads(&x, &faces, &prepare(&up), &up, 1.01 * d).unwrap();
+        assert!(
+            (total(&moved) - total(&model)).abs() < 1e-9 * change.abs(),
+            "{:e} against {:e}",
+            total(&moved),
+            total(&model)
+        );
     }
 }

@@ -42,6 +42,8 @@ pub(crate) struct AdhesionKeys {
     pub cutoff_m: f64,
     #[serde(default)]
     pub coarse_graining_eta: super::CoarseGraining,
+    #[serde(default)]
+    pub refresh_gap_fraction: f64,
 }
 
 fn yes() -> bool {

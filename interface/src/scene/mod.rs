@@ -517,6 +517,32 @@ end_time_s = 1e-10
     }
 
     #[test]
+    fn the_held_integral_is_a_fraction_of_the_gap_for_an_elastic_substrate() {
+        use crate::exchange::Role;
+        let with = |v: &str| spreading().replace("cutoff_m = 1.5e-9", &format!("cutoff_m = 1.5e-9\nrefresh_gap_fraction = {v}"));
+        let adhesion = |p: &Plan| match &p.bodies {
+            Bodies::Wetting { adhesion, .. } => *adhesion,
+            _ => unreachable!("a wetting scene"),
+        };
+        let off = adhesion(&parse(&spreading()).unwrap());
+        assert_eq!((off.refresh_gap_fraction, off.refresh_distance_m(Role::Solid)), (0.0, 0.0));
+        let on = adhesion(&parse(&with("0.01")).unwrap());
+        let gap = crate::adhesion::equilibrium_gap_truncated(&on.law(Role::Liquid));
+        assert_eq!(on.refresh_distance_m(Role::Liquid), 0.01 * gap);
+        assert_eq!(on.refresh_distance_m(Role::Solid), 0.01 * gap, "one gap for both sides");
+        for bad in ["0.2", "-0.01", "nan"] {
+            let msg = parse(&with(bad)).unwrap_err().to_string();
+            assert!(
+                msg.contains("adhesion.refresh_gap_fraction") && msg.contains("0 to 0.1"),
+                "{bad}: {msg}"
+            );
+        }
+        let plate = with("0.01").replace("kind = \"elastic\"", "kind = \"rigid-plate\"");
+        let msg = parse(&plate).unwrap_err().to_string();
+        assert!(msg.contains("adhesion.refresh_gap_fraction") && msg.contains("elastic"), "{msg}");
+    }
+
+    #[test]
     fn rezone_threshold_is_a_scaled_jacobian_in_range() {
         let with = |q: &str| {
             spreading().replace(

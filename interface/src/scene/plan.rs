@@ -312,9 +312,26 @@ pub struct AdhesionPlan {
     pub coarse_graining_eta: f64,
     /// Whether eta came from "auto" (`super::auto_coarse_graining_eta`).
     pub coarse_graining_auto: bool,
+    /// How far (as a fraction of the law's equilibrium gap) a node the
+    /// adhesion reaches may move, on either body, before a participant takes
+    /// the adhesion integral again; in between it holds the last one with
+    /// the gap stiffness (`crate::adhesion::HeldAdhesion`). 0: every
+    /// coupling step.
+    pub refresh_gap_fraction: f64,
 }
 
+/// Largest `adhesion.refresh_gap_fraction`: a tenth of the equilibrium gap,
+/// where the linear model of the gap stiffness is off by several per cent.
+pub const MAX_REFRESH_GAP_FRACTION: f64 = 0.1;
+
 impl AdhesionPlan {
+    /// The distance a node the adhesion reaches may move before the
+    /// adhesion integral is taken again, m (`refresh_gap_fraction` of the
+    /// equilibrium gap of the law `role` feels; 0: every step).
+    pub fn refresh_distance_m(&self, role: Role) -> f64 {
+        self.refresh_gap_fraction * crate::adhesion::equilibrium_gap_truncated(&self.law(role))
+    }
+
     /// The wetting switch of the law the liquid feels (its work of adhesion
     /// and equilibrium gap).
     pub fn switch(&self) -> crate::adhesion::WettingSwitch {
@@ -470,6 +487,12 @@ pub(crate) fn build(raw: SceneFile, origin: &str, base_dir: &Path, source: Strin
             let gamma_gl = in_range("capillarity.gamma_gl_n_per_m", cap.gamma_gl_n_per_m, limits::GAMMA_GL, "N/m")?;
             let liquid = liquid(origin, base_dir, table, gamma_gl)?;
             let adhesion = check_adhesion(a, &liquid.body)?;
+            if adhesion.refresh_gap_fraction > 0.0 && !matches!(substrate, SubstratePlan::Elastic(_)) {
+                return Err(not_applicable(
+                    "adhesion.refresh_gap_fraction",
+                    "the held integral is that over a meshed partner: it applies to substrate.kind = \"elastic\" (a rigid body's closed forms are taken every step)",
+                ));
+            }
             let wetting = match (cap.target_contact_angle_deg, cap.gamma_w_n_per_m) {
                 (Some(_), Some(_)) => {
                     return Err(not_applicable(
@@ -891,6 +914,13 @@ fn check_adhesion(a: file::AdhesionKeys, liquid: &LiquidBody) -> Result<Adhesion
         beta_solid_per_m3: in_range("adhesion.beta_solid_per_m3", a.beta_solid_per_m3, limits::BETA, "1/m^3")?,
         coarse_graining_eta: 1.0,
         coarse_graining_auto: false,
+        refresh_gap_fraction: check_range(
+            "adhesion.refresh_gap_fraction",
+            a.refresh_gap_fraction,
+            0.0,
+            MAX_REFRESH_GAP_FRACTION,
+            "(of the law's equilibrium gap; 0: the adhesion integral every coupling step)",
+        )?,
         cutoff_m: check_range(
             "adhesion.cutoff_m",
             a.cutoff_m,
