@@ -130,7 +130,8 @@ impl LinearWall {
 /// against a flat partner u is the plate law's p_c of the gap, so this is
 /// its linearisation), until a point of the rule or a partner node the
 /// partner's own adhesion reached has moved farther than the given
-/// distance: then the integral is taken again. A closest-point query per
+/// distance, or a point's gap has changed by more than it: then the
+/// integral is taken again. A closest-point query per
 /// point costs a tenth of the integral.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldAdhesion {
@@ -216,17 +217,28 @@ impl HeldAdhesion {
         if (own_move + partner_move).is_nan() || own_move + partner_move > distance_m {
             return None;
         }
-        let tractions = points
+        // A gap moves by no more than the two bodies' relative motion. One
+        // that moved by more has met another branch of the signed distance
+        // (near a contact line the nearest partner face, and its side, can
+        // change from step to step): its density is not the linearisation's,
+        // so the integral is taken again.
+        let du: Option<Vec<f64>> = points
             .par_iter()
             .enumerate()
             .map(|(k, q)| {
                 let g0 = self.gaps[k];
-                let du = match partner.gap(q.x) {
-                    Some((g, _)) if g0.is_finite() => self.du_dg[k] * (g - g0),
-                    _ => 0.0,
-                };
-                q.n * -(self.u[k] + du)
+                match partner.gap(q.x) {
+                    Some((g, _)) if g0.is_finite() => ((g - g0).abs() <= distance_m).then(|| self.du_dg[k] * (g - g0)),
+                    _ => Some(0.0),
+                }
             })
+            .collect();
+        let du = du?;
+        let tractions = points
+            .iter()
+            .zip(&du)
+            .enumerate()
+            .map(|(k, (q, du))| q.n * -(self.u[k] + du))
             .collect();
         Some(TargetLoads {
             rule: self.rule.clone(),
@@ -302,8 +314,8 @@ mod tests {
     /// of either body, the force changes by the plate law's linearisation,
     /// 4.3 % less than the integral (the law's curvature; the change is
     /// 2.3 % of the force), the same whichever body moved; a move of both
-    /// counts twice, and beyond the distance, or with another node count,
-    /// nothing is held.
+    /// counts twice, and beyond the distance, with another node count or
+    /// with a gap that changed by more than the distance, nothing is held.
     #[test]
     fn a_held_integral_follows_the_gap_of_either_body() {
         let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
@@ -331,6 +343,12 @@ mod tests {
             "both bodies' moves add"
         );
         assert!(held.loads(&x, &faces, &partner, &px[1..], 1.0).is_none());
+        // A partner moved without a watched node: the points' gaps changed by
+        // more than the distance allows, so nothing is held.
+        let unwatched = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::zeros(); px.len()]);
+        let up2: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * 2.0 * d).collect();
+        assert!(unwatched.loads(&x, &faces, &prepare(&up2), &up2, 1.5 * d).is_none());
+        assert!(unwatched.loads(&x, &faces, &prepare(&up2), &up2, 2.5 * d).is_some());
         let total = |l: &TargetLoads| l.force().z;
         // The own body moved, the partner as it was.
         let exact = partner.target_loads(&down, &faces).unwrap();
