@@ -37,11 +37,14 @@
 //! density moved by the plate law's derivative for its point's change of
 //! gap, until a point of the rule or a partner node the partner's adhesion
 //! reached has moved that fraction of the equilibrium gap
-//! ([`HeldAdhesion`]); the wetting, the wall model and the substeps are as
-//! always. The observables still take the integral at the recorded
-//! positions, while the solid reports the loads it applied, so the
-//! recorded imbalance compares the solid's loads, held or not, with the
-//! liquid's integral.
+//! ([`HeldAdhesion`]; points where the linearisation cannot hold take their
+//! density afresh); the wetting, the wall model and the substeps are as
+//! always. An integral is held only where the next step's moves, from the
+//! two bodies' speeds, may stay within that distance
+//! ([`HeldAdhesion::may_hold`]). The observables take the held loads at
+//! the recorded positions where they hold (the integral otherwise), as the
+//! solid reports the loads it applied, so the recorded imbalance compares
+//! what the two bodies feel.
 //!
 //! # Several partners
 //! A rigid sphere may come with a support plate (the §4(c) probe tip over
@@ -75,7 +78,8 @@ use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
 use interface::adhesion::{
-    equilibrium_gap_truncated, plate_energy_truncated, HeldAdhesion, LinearWall, LjParams, PreparedPartner, TargetLoads, WettingSwitch,
+    equilibrium_gap_truncated, plate_energy_truncated, HeldAdhesion, HoldCounts, LinearWall, LjParams, PreparedPartner, TargetLoads,
+    WettingSwitch,
 };
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
@@ -234,8 +238,12 @@ pub struct LiquidParticipant {
     /// The last integral, held while its points and the partner's nodes
     /// stay within `refresh_m` (a meshed partner only; [`HeldAdhesion`]).
     held: Option<HeldAdhesion>,
-    /// Coupling steps that took the adhesion integral.
-    integrals: u64,
+    /// Integrals taken and points taken afresh on held steps.
+    integrals: HoldCounts,
+    /// The partner's interface nodes at the last step where it was held
+    /// against, m (empty otherwise): what the observables' held loads are
+    /// checked against, as the last step's `partners` are.
+    held_partner_x: Vec<Vec3>,
 }
 
 /// When the liquid rezones its mesh ([`crate::rezone`]) and what the
@@ -347,7 +355,7 @@ impl RezonePolicy {
 
 /// What a checkpoint holds besides the solver: the interface, the step
 /// limits (stable, bulk, substep, approach), the sphere's impulse, the
-/// rezone policy, the held adhesion integral and the count of integrals.
+/// rezone policy, the held adhesion integral and its counts.
 type Checkpoint = (
     LiquidState,
     InterfaceState,
@@ -355,7 +363,7 @@ type Checkpoint = (
     Vec3,
     Option<RezonePolicy>,
     Option<HeldAdhesion>,
-    u64,
+    HoldCounts,
 );
 
 pub use interface::guard::APPROACH_GAP_FRACTION;
@@ -505,7 +513,8 @@ impl LiquidParticipant {
             cube_rows: None,
             refresh_m: 0.0,
             held: None,
-            integrals: 0,
+            integrals: HoldCounts::default(),
+            held_partner_x: Vec::new(),
         };
         p.gather();
         p
@@ -841,20 +850,29 @@ impl Participant for LiquidParticipant {
         // node it watches has moved far (a meshed partner only: the rigid
         // bodies' closed forms are cheap).
         let holdable = self.refresh_m > 0.0 && matches!(prepared[..], [PreparedPartner::Mesh(_)]);
+        self.held_partner_x.clear();
+        if holdable {
+            self.held_partner_x.extend_from_slice(&partner.positions);
+        }
         let held = match (&self.held, holdable) {
             (Some(h), true) => h.loads(x, faces, &prepared[0], &partner.positions, self.refresh_m),
             _ => None,
         };
+        if !prepared.is_empty() {
+            self.integrals.count(held.as_ref());
+        }
         match held {
-            Some(loads) => self.loads = vec![loads],
+            Some(h) => self.loads = vec![h.loads],
             None => {
                 self.loads = prepared
                     .iter()
                     .map(|p| p.target_loads(x, faces))
                     .collect::<Result<_, _>>()
                     .map_err(|e| ParticipantError::Partner(e.to_string()))?;
-                self.integrals += u64::from(!prepared.is_empty());
-                self.held = holdable.then(|| HeldAdhesion::new(&self.loads[0], &prepared[0], &partner.positions, &partner.tractions));
+                let partner_vt = (&partner.velocities[..], &partner.tractions[..]);
+                let worth =
+                    holdable && HeldAdhesion::may_hold(&self.loads[0], self.solver.velocities(), faces, partner_vt, dt, self.refresh_m);
+                self.held = worth.then(|| HeldAdhesion::new(&self.loads[0], &prepared[0], &partner.positions, &partner.tractions));
             }
         }
         let r = match &pool {
@@ -952,16 +970,29 @@ impl Participant for LiquidParticipant {
         // The adhesion at the current positions against the partner of the
         // last step: the configuration a serial solid step evaluates too, so
         // the two sides' forces compare action with reaction.
-        // Per partner (partner order): its points, force and Σ|t| da.
-        let per_partner: Option<Vec<(Vec<SurfacePoint>, Vec3, f64)>> = self
-            .partners
-            .iter()
-            .map(|p| {
-                let loads = p.target_loads(x, faces).ok()?;
-                let (f, a) = (loads.force(), loads.force_abs_n());
-                Some((loads.points, f, a))
-            })
-            .collect();
+        // Per partner (partner order): its points, force and Σ|t| da. Where
+        // the integral is held, the held loads at these positions (what the
+        // next step would apply while they hold), not an integral that
+        // holding saves.
+        let held_now = match (&self.held, &self.partners[..]) {
+            (Some(h), [p]) => h.loads(x, faces, p, &self.held_partner_x, self.refresh_m),
+            _ => None,
+        };
+        let per_partner: Option<Vec<(Vec<SurfacePoint>, Vec3, f64)>> = match held_now {
+            Some(h) => {
+                let (f, a) = (h.loads.force(), h.loads.force_abs_n());
+                Some(vec![(h.loads.points, f, a)])
+            }
+            None => self
+                .partners
+                .iter()
+                .map(|p| {
+                    let loads = p.target_loads(x, faces).ok()?;
+                    let (f, a) = (loads.force(), loads.force_abs_n());
+                    Some((loads.points, f, a))
+                })
+                .collect(),
+        };
         let per_partner = per_partner.filter(|v| !v.is_empty());
         let (force, force_abs) = match &per_partner {
             Some(v) if v.len() == 1 => (v[0].1, v[0].2),
@@ -974,7 +1005,7 @@ impl Participant for LiquidParticipant {
         }
         o.insert("adhesion_force_abs_n".into(), force_abs);
         if self.refresh_m > 0.0 {
-            o.insert("adhesion_integrals".into(), self.integrals as f64);
+            self.integrals.insert_into(&mut o);
         }
         let wf = self.solver.wetting_force();
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {

@@ -425,6 +425,7 @@ fn a_held_integral_follows_the_copper_until_it_moves_too_far() {
         println!("integral {:e} N, held {:e} N", every.state().force.z, held.state().force.z);
     }
     assert_eq!(held.observables()["adhesion_integrals"], 1.0);
+    assert_eq!(held.observables()["adhesion_points_afresh"], 0.0, "a plate: every point linearised");
     let (change, off) = (
         (every.state().force - first).norm(),
         (held.state().force - every.state().force).norm(),

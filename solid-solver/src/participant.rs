@@ -24,7 +24,7 @@ use crate::config::SolidConfig;
 use crate::ridge::surface_relief;
 use crate::substrate::{Holding, Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{equilibrium_gap_truncated, HeldAdhesion, LinearWall, LjParams, WettingReaction};
+use interface::adhesion::{equilibrium_gap_truncated, HeldAdhesion, HoldCounts, LinearWall, LjParams, WettingReaction};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
@@ -43,7 +43,7 @@ pub struct SolidParticipant {
     wetting_force: Vec3,
     faces: Arc<[Face]>,
     state: InterfaceState,
-    checkpoint: Option<(SubstrateCheckpoint, InterfaceState, Option<HeldAdhesion>, u64)>,
+    checkpoint: Option<(SubstrateCheckpoint, InterfaceState, Option<HeldAdhesion>, HoldCounts)>,
     /// Σ_q |t_q| da_q of the last step's adhesion (own or partner points), N.
     force_abs_n: f64,
     /// A sphere's support plate: its share of the last step's adhesion reaction, N.
@@ -57,8 +57,8 @@ pub struct SolidParticipant {
     /// The last integral, held while its points and the liquid's nodes
     /// stay within `refresh_m` (elastic substrates; [`HeldAdhesion`]).
     held: Option<HeldAdhesion>,
-    /// Coupling steps that took the adhesion integral (elastic).
-    integrals: u64,
+    /// Integrals taken and points taken afresh on held steps (elastic).
+    integrals: HoldCounts,
 }
 
 fn participant_error(e: SolidError) -> ParticipantError {
@@ -129,7 +129,7 @@ impl SolidParticipant {
             support_force: Vec3::zeros(),
             refresh_m: 0.0,
             held: None,
-            integrals: 0,
+            integrals: HoldCounts::default(),
         }
     }
 
@@ -193,6 +193,8 @@ impl Participant for SolidParticipant {
                     held: self.held.as_ref(),
                     distance_m: self.refresh_m,
                     partner_tractions: &partner.tractions,
+                    partner_velocities: &partner.velocities,
+                    step_s: dt,
                 });
                 let mut a = self
                     .sub
@@ -206,8 +208,10 @@ impl Participant for SolidParticipant {
                     self.state.tractions = nodal_tractions(&self.faces, self.state.node_count(), &a.face_sums).0;
                 }
                 if a.integral {
-                    self.integrals += 1;
+                    self.integrals.integrals += 1;
                     self.held = a.held.take();
+                } else {
+                    self.integrals.points_afresh += a.points_afresh as u64;
                 }
             }
             _ => {
@@ -260,7 +264,7 @@ impl Participant for SolidParticipant {
         }
         o.insert("adhesion_force_abs_n".into(), self.force_abs_n);
         if self.refresh_m > 0.0 && self.state.geometry == Geometry::Mesh {
-            o.insert("adhesion_integrals".into(), self.integrals as f64);
+            self.integrals.insert_into(&mut o);
         }
         if self.state.support.is_some() {
             // The two bodies' shares of the adhesion reaction.

@@ -75,6 +75,9 @@ pub struct Adhesion {
     pub support_force: Vec3,
     /// Whether the integral was taken (false: held loads were used).
     pub integral: bool,
+    /// Points of the held loads that took their density afresh
+    /// ([`interface::adhesion::HeldLoads::afresh`]; 0 when the integral was taken).
+    pub points_afresh: usize,
     /// The integral taken, held for the next steps (elastic, with
     /// [`Holding`]).
     pub held: Option<HeldAdhesion>,
@@ -91,6 +94,12 @@ pub struct Holding<'a> {
     /// The partner's reported tractions, Pa, one per partner node: a new
     /// integral watches the nodes with a non-zero one.
     pub partner_tractions: &'a [Vec3],
+    /// The partner's node velocities, m/s: a new integral is held only
+    /// where the next step's moves may stay within the distance
+    /// ([`HeldAdhesion::may_hold`]).
+    pub partner_velocities: &'a [Vec3],
+    /// The coupling step those moves are taken over, s.
+    pub step_s: f64,
 }
 
 impl Adhesion {
@@ -104,6 +113,7 @@ impl Adhesion {
             wetting_force: Vec3::zeros(),
             support_force: Vec3::zeros(),
             integral: true,
+            points_afresh: 0,
             held: None,
         }
     }
@@ -120,6 +130,7 @@ impl Adhesion {
             wetting_force: Vec3::zeros(),
             support_force: Vec3::zeros(),
             integral: true,
+            points_afresh: 0,
             held: None,
         }
     }
@@ -332,12 +343,17 @@ impl Substrate {
                     .as_ref()
                     .and_then(|h| h.held?.loads(x, quads, &partner, positions, h.distance_m));
                 let integral = kept.is_none();
+                let points_afresh = kept.as_ref().map_or(0, |h| h.afresh);
                 let loads = match kept {
-                    Some(loads) => loads,
+                    Some(h) => h.loads,
                     None => partner.target_loads(x, quads)?,
                 };
                 let held = match (&holding, integral) {
-                    (Some(h), true) => Some(HeldAdhesion::new(&loads, &partner, positions, h.partner_tractions)),
+                    (Some(h), true) => {
+                        let partner_vt = (h.partner_velocities, h.partner_tractions);
+                        HeldAdhesion::may_hold(&loads, e.velocities(), quads, partner_vt, h.step_s, h.distance_m)
+                            .then(|| HeldAdhesion::new(&loads, &partner, positions, h.partner_tractions))
+                    }
                     _ => None,
                 };
                 let TargetLoads {
@@ -373,6 +389,7 @@ impl Substrate {
                 Ok(Adhesion {
                     wetting_force,
                     integral,
+                    points_afresh,
                     held,
                     ..Adhesion::new(t, points, &rule, force)
                 })

@@ -130,16 +130,27 @@ impl LinearWall {
 /// against a flat partner u is the plate law's p_c of the gap, so this is
 /// its linearisation), until a point of the rule or a partner node the
 /// partner's own adhesion reached has moved farther than the given
-/// distance, or a point's gap has changed by more than it: then the
-/// integral is taken again. A closest-point query per
+/// distance: then the integral is taken again. A closest-point query per
 /// point costs a tenth of the integral.
+///
+/// Some points are not linearised but take their energy density afresh
+/// from the partner at each held step (one point's integral,
+/// [`PreparedPartner::energy_density`]): those whose gap at the integral
+/// was below half the equilibrium gap (a negative signed gap included),
+/// where the plate law's derivative is a thousand times its value at
+/// contact and no longer describes the density; those whose gap has
+/// since changed by more than the distance (the bodies moved less, so the
+/// signed distance met another branch: near a contact line the nearest
+/// partner face, and the side of it a point is on, can change from step
+/// to step); and those that came within or went beyond the cutoff.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldAdhesion {
     rule: SurfaceQuadrature,
     /// The rule's points at the integral, m.
     points: Vec<Vec3>,
     /// The energy density at each point then, J/m³, and its derivative in
-    /// the point's gap, J/m⁴ (0 where the point had no gap).
+    /// the point's gap, J/m⁴ (0 where the point had no gap, NaN where it
+    /// is taken afresh at each held step: a gap below half the equilibrium gap).
     u: Vec<f64>,
     du_dg: Vec<f64>,
     /// Each point's gap then, m (NaN: beyond the cutoff).
@@ -163,14 +174,13 @@ impl HeldAdhesion {
             .par_iter()
             .map(|q| partner.gap(q.x).map_or(f64::NAN, |(g, _)| g))
             .collect();
+        // NaN: the point takes its density afresh at each held step.
         let du_dg = gaps
             .iter()
-            .map(|&g| {
-                if g.is_finite() {
-                    plate_gap_stiffness_truncated(&law, g.max(floor))
-                } else {
-                    0.0
-                }
+            .map(|&g| match g {
+                g if g >= floor => plate_gap_stiffness_truncated(&law, g),
+                g if g.is_nan() => 0.0,
+                _ => f64::NAN,
             })
             .collect();
         HeldAdhesion {
@@ -189,6 +199,34 @@ impl HeldAdhesion {
         }
     }
 
+    /// Whether an integral `loads` just taken on the body with node
+    /// velocities `v` (m/s) and `faces`, against a partner with node
+    /// velocities `partner_v` (m/s) and reported tractions `partner_t`
+    /// (Pa), may be held over the next coupling step of `dt_s`: the
+    /// fastest point of its rule plus the fastest partner node it would
+    /// watch, over `dt_s`, stay within `distance_m`. Where they do not, a
+    /// hold would be refused at the next step, so holding is not worth the
+    /// closest-point query per point that [`Self::new`] costs.
+    pub fn may_hold<F: FaceNodes>(
+        loads: &TargetLoads,
+        v: &[Vec3],
+        faces: &[F],
+        (partner_v, partner_t): (&[Vec3], &[Vec3]),
+        dt_s: f64,
+        distance_m: f64,
+    ) -> bool {
+        // The rule's points placed on the velocities: each a convex
+        // combination of its face's corner velocities.
+        let own = loads.rule.points(v, faces).iter().map(|q| q.x.norm()).fold(0.0, f64::max);
+        let partner = partner_v
+            .iter()
+            .zip(partner_t)
+            .filter(|(_, t)| t.norm_squared() > 0.0)
+            .map(|(v, _)| v.norm())
+            .fold(0.0, f64::max);
+        (own + partner) * dt_s <= distance_m
+    }
+
     /// The held loads on the body at node positions `x` (m) with `faces`
     /// (those of the integral) against `partner` as it is now, whose
     /// interface nodes are at `partner_x` (m); `None` once the largest move
@@ -202,7 +240,7 @@ impl HeldAdhesion {
         partner: &PreparedPartner,
         partner_x: &[Vec3],
         distance_m: f64,
-    ) -> Option<TargetLoads> {
+    ) -> Option<HeldLoads> {
         if partner_x.len() != self.partner.len() || self.rule.face_count() != faces.len() {
             return None;
         }
@@ -217,34 +255,68 @@ impl HeldAdhesion {
         if (own_move + partner_move).is_nan() || own_move + partner_move > distance_m {
             return None;
         }
-        // A gap moves by no more than the two bodies' relative motion. One
-        // that moved by more has met another branch of the signed distance
-        // (near a contact line the nearest partner face, and its side, can
-        // change from step to step): its density is not the linearisation's,
-        // so the integral is taken again.
-        let du: Option<Vec<f64>> = points
+        // Each point's density: linearised in its gap, or afresh (type docs).
+        let u: Option<Vec<(f64, bool)>> = points
             .par_iter()
             .enumerate()
             .map(|(k, q)| {
-                let g0 = self.gaps[k];
+                let (g0, k_g) = (self.gaps[k], self.du_dg[k]);
                 match partner.gap(q.x) {
-                    Some((g, _)) if g0.is_finite() => ((g - g0).abs() <= distance_m).then(|| self.du_dg[k] * (g - g0)),
-                    _ => Some(0.0),
+                    Some((g, _)) if g0.is_finite() && k_g.is_finite() && (g - g0).abs() <= distance_m => {
+                        Some((self.u[k] + k_g * (g - g0), false))
+                    }
+                    None if g0.is_nan() => Some((self.u[k], false)),
+                    _ => partner.energy_density(q.x).ok().map(|u| (u, true)),
                 }
             })
             .collect();
-        let du = du?;
-        let tractions = points
-            .iter()
-            .zip(&du)
-            .enumerate()
-            .map(|(k, (q, du))| q.n * -(self.u[k] + du))
-            .collect();
-        Some(TargetLoads {
-            rule: self.rule.clone(),
-            points,
-            tractions,
+        let u = u?;
+        let tractions = points.iter().zip(&u).map(|(q, (u, _))| q.n * -u).collect();
+        Some(HeldLoads {
+            loads: TargetLoads {
+                rule: self.rule.clone(),
+                points,
+                tractions,
+            },
+            afresh: u.iter().filter(|(_, afresh)| *afresh).count(),
         })
+    }
+}
+
+/// The loads of a held integral ([`HeldAdhesion::loads`]).
+#[derive(Clone, Debug)]
+pub struct HeldLoads {
+    /// The held rule, its points on the body as it is now and their tractions.
+    pub loads: TargetLoads,
+    /// How many of the points took their density afresh (type docs of
+    /// [`HeldAdhesion`]).
+    pub afresh: usize,
+}
+
+/// What a participant's held integral did over a run, for its
+/// observables (`adhesion.refresh_gap_fraction`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct HoldCounts {
+    /// Coupling steps that took the adhesion integral.
+    pub integrals: u64,
+    /// Points of the held steps that took their density afresh
+    /// ([`HeldLoads::afresh`], summed).
+    pub points_afresh: u64,
+}
+
+impl HoldCounts {
+    /// Counts a coupling step: the integral taken, or the held loads.
+    pub fn count(&mut self, held: Option<&HeldLoads>) {
+        match held {
+            Some(h) => self.points_afresh += h.afresh as u64,
+            None => self.integrals += 1,
+        }
+    }
+
+    /// Writes `adhesion_integrals` and `adhesion_points_afresh` into `o`.
+    pub fn insert_into(&self, o: &mut crate::exchange::Observables) {
+        o.insert("adhesion_integrals".into(), self.integrals as f64);
+        o.insert("adhesion_points_afresh".into(), self.points_afresh as f64);
     }
 }
 
@@ -330,6 +402,8 @@ mod tests {
         let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
         let up: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * d).collect();
         let same = held.loads(&x, &faces, &partner, &px, 0.0).expect("nothing moved");
+        assert_eq!(same.afresh, 0, "every point linearised");
+        let same = same.loads;
         assert!(same.rule == loads.rule && same.points == loads.points, "the same rule and points");
         for (a, b) in same.tractions.iter().zip(&loads.tractions) {
             assert!(
@@ -344,15 +418,20 @@ mod tests {
         );
         assert!(held.loads(&x, &faces, &partner, &px[1..], 1.0).is_none());
         // A partner moved without a watched node: the points' gaps changed by
-        // more than the distance allows, so nothing is held.
+        // more than the distance allows, so each takes its density afresh.
         let unwatched = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::zeros(); px.len()]);
         let up2: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * 2.0 * d).collect();
-        assert!(unwatched.loads(&x, &faces, &prepare(&up2), &up2, 1.5 * d).is_none());
-        assert!(unwatched.loads(&x, &faces, &prepare(&up2), &up2, 2.5 * d).is_some());
+        let moved2 = prepare(&up2);
+        let afresh = unwatched.loads(&x, &faces, &moved2, &up2, 1.5 * d).expect("held, afresh");
+        assert_eq!(afresh.afresh, loads.points.len());
+        for (q, t) in afresh.loads.points.iter().zip(&afresh.loads.tractions) {
+            assert_eq!(*t, q.n * -moved2.energy_density(q.x).unwrap(), "the density afresh");
+        }
+        assert_eq!(unwatched.loads(&x, &faces, &moved2, &up2, 2.5 * d).unwrap().afresh, 0);
         let total = |l: &TargetLoads| l.force().z;
         // The own body moved, the partner as it was.
         let exact = partner.target_loads(&down, &faces).unwrap();
-        let model = held.loads(&down, &faces, &partner, &px, 1.01 * d).unwrap();
+        let model = held.loads(&down, &faces, &partner, &px, 1.01 * d).unwrap().loads;
         let (change, held_change) = (total(&exact) - total(&loads), total(&model) - total(&loads));
         // Over the patch's 4 nm² the plate law's exact change and its
         // linearisation: the integral and the held loads are those.
@@ -373,13 +452,51 @@ mod tests {
             (held_change - change).abs() < 0.05 * change.abs(),
             "held {held_change:e} against {change:e}"
         );
+        // Whether holding is worth it: a point's and a watched node's speed
+        // over the step, against the distance.
+        let (v, pv) = (vec![Vec3::z(); x.len()], vec![Vec3::z() * 0.5; px.len()]);
+        let (pt, unwatched_t) = (vec![Vec3::z(); px.len()], vec![Vec3::zeros(); px.len()]);
+        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &pt), d, 1.51 * d));
+        assert!(!HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &pt), d, 1.49 * d));
+        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &unwatched_t), d, 1.01 * d));
         // The partner moved instead: the same gaps, the same forces.
-        let moved = held.loads(&x, &faces, &prepare(&up), &up, 1.01 * d).unwrap();
+        let moved = held.loads(&x, &faces, &prepare(&up), &up, 1.01 * d).unwrap().loads;
         assert!(
             (total(&moved) - total(&model)).abs() < 1e-9 * change.abs(),
             "{:e} against {:e}",
             total(&moved),
             total(&model)
         );
+    }
+
+    /// Pressed to 0.4 equilibrium gaps, below half of it, where the plate
+    /// law's derivative is hundreds of times its value at contact, a held
+    /// patch takes each point's density afresh: over a 0.1 pm move the
+    /// force is the integral's on the same rule, not the derivative's.
+    #[test]
+    fn a_point_pressed_below_half_the_gap_takes_its_density_afresh() {
+        let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
+        let a0 = equilibrium_gap_truncated(&law);
+        let (px, pf) = grid(10, 1e-9, 0.0, true);
+        let (x, faces) = grid(4, 0.5e-9, 0.4 * a0, false);
+        let partner = PreparedPartner::new(
+            &law,
+            &Partner::Mesh {
+                positions: &px,
+                faces: &pf,
+            },
+        )
+        .unwrap();
+        let loads = partner.target_loads(&x, &faces).unwrap();
+        let held = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::z(); px.len()]);
+        let d = 1e-13;
+        let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
+        let h = held.loads(&down, &faces, &partner, &px, 2.0 * d).expect("held");
+        assert_eq!(h.afresh, loads.points.len());
+        let exact: Vec<Vec3> = h.loads.points.iter().map(|q| q.n * -partner.energy_density(q.x).unwrap()).collect();
+        assert_eq!(h.loads.tractions, exact);
+        let k = plate_gap_stiffness_truncated(&law, 0.4 * a0);
+        let k0 = plate_gap_stiffness_truncated(&law, a0);
+        assert!(k.abs() > 100.0 * k0.abs(), "{k:e} against {k0:e} at contact");
     }
 }
