@@ -872,7 +872,14 @@ impl Participant for LiquidParticipant {
                 let partner_vt = (&partner.velocities[..], &partner.tractions[..]);
                 let worth =
                     holdable && HeldAdhesion::may_hold(&self.loads[0], self.solver.velocities(), faces, partner_vt, dt, self.refresh_m);
-                self.held = worth.then(|| HeldAdhesion::new(&self.loads[0], &prepared[0], &partner.positions, &partner.tractions));
+                self.held = worth.then(|| {
+                    HeldAdhesion::new(
+                        &self.loads[0],
+                        &prepared[0],
+                        (&partner.positions, &partner.faces),
+                        &partner.tractions,
+                    )
+                });
             }
         }
         let r = match &pool {

@@ -352,7 +352,7 @@ impl Substrate {
                     (Some(h), true) => {
                         let partner_vt = (h.partner_velocities, h.partner_tractions);
                         HeldAdhesion::may_hold(&loads, e.velocities(), quads, partner_vt, h.step_s, h.distance_m)
-                            .then(|| HeldAdhesion::new(&loads, &partner, positions, h.partner_tractions))
+                            .then(|| HeldAdhesion::new(&loads, &partner, (positions, faces), h.partner_tractions))
                     }
                     _ => None,
                 };

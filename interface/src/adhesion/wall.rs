@@ -130,8 +130,24 @@ impl LinearWall {
 /// against a flat partner u is the plate law's p_c of the gap, so this is
 /// its linearisation), until a point of the rule or a partner node the
 /// partner's own adhesion reached has moved farther than the given
-/// distance: then the integral is taken again. A closest-point query per
-/// point costs a tenth of the integral.
+/// distance: then the integral is taken again.
+///
+/// Against a meshed partner the gap is not searched for again: each point
+/// keeps the partner's closest point at the integral (its face's corners
+/// and weights, [`ClosestPoint`](super::ClosestPoint)) and the gap's direction e_q there, and
+/// its gap follows both bodies' moves to first order,
+///
+///   g_q = g_q(ref) + e_q · (Δx_q − Σ_a w_a Δy_a),
+///
+/// Δx_q the point's move and Δy_a the partner corners' moves since the
+/// integral (the gradient of the distance to the closest point, exact for
+/// a point over a face's interior while the face stays flat; the error is
+/// of the order of the move squared over the face's curvature radius).
+/// So a held step costs a few operations per point, not a closest-point
+/// search (on the relayed spreading run a third of the wall time late in
+/// the run), and the gap does not jump where the nearest partner face, or
+/// the side of it a point is on, changes between steps near a contact line.
+/// Against a rigid partner the gap is its closed form, taken again.
 ///
 /// Some points are not linearised but take their energy density afresh
 /// from the partner at each held step (one point's integral,
@@ -139,10 +155,12 @@ impl LinearWall {
 /// was below half the equilibrium gap (a negative signed gap included),
 /// where the plate law's derivative is a thousand times its value at
 /// contact and no longer describes the density; those whose gap has
-/// since changed by more than the distance (the bodies moved less, so the
-/// signed distance met another branch: near a contact line the nearest
-/// partner face, and the side of it a point is on, can change from step
-/// to step); and those that came within or went beyond the cutoff.
+/// since changed by more than the distance (a partner node that the
+/// partner's adhesion did not reach, and so is not watched, moved that
+/// far); and those that went beyond the cutoff. A point beyond the cutoff
+/// at the integral keeps no adhesion while held: with both bodies moved by
+/// less than the distance it lies at most that far within the cutoff,
+/// where the truncated law's density vanishes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldAdhesion {
     rule: SurfaceQuadrature,
@@ -153,8 +171,10 @@ pub struct HeldAdhesion {
     /// is taken afresh at each held step: a gap below half the equilibrium gap).
     u: Vec<f64>,
     du_dg: Vec<f64>,
-    /// Each point's gap then, m (NaN: beyond the cutoff).
+    /// Each point's gap then, m (NaN: beyond the cutoff), and how it is
+    /// followed while held.
     gaps: Vec<f64>,
+    anchors: Vec<GapAnchor>,
     /// The partner's interface node positions at the integral, m, and the
     /// nodes watched: those its own adhesion reached (a non-zero reported
     /// traction).
@@ -162,18 +182,57 @@ pub struct HeldAdhesion {
     partner_watched: Vec<usize>,
 }
 
+/// How a held point's gap is followed ([`HeldAdhesion`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum GapAnchor {
+    /// Beyond the cutoff of a meshed partner at the integral: no adhesion
+    /// while held.
+    Beyond,
+    /// The meshed partner's closest point at the integral: the corners of
+    /// its face, its weights on them (sum 1) and the gap's unit direction.
+    Closest {
+        corners: [u32; 4],
+        weights: [f64; 4],
+        direction: Vec3,
+    },
+    /// Queried again at each held step: a rigid partner's closed form.
+    Queried,
+}
+
 impl HeldAdhesion {
     /// Holds the integral `loads` just taken against `partner`, whose
-    /// interface nodes are at `partner_x` (m) with reported tractions
-    /// `partner_t` (Pa).
-    pub fn new(loads: &TargetLoads, partner: &PreparedPartner, partner_x: &[Vec3], partner_t: &[Vec3]) -> Self {
+    /// interface nodes are at `partner_x` (m), its faces `partner_faces`
+    /// (those `partner` was prepared with; empty for a rigid partner), with
+    /// reported tractions `partner_t` (Pa).
+    pub fn new(
+        loads: &TargetLoads,
+        partner: &PreparedPartner,
+        (partner_x, partner_faces): (&[Vec3], &[[u32; 4]]),
+        partner_t: &[Vec3],
+    ) -> Self {
         let law = *partner.law();
         let floor = 0.5 * equilibrium_gap_truncated(&law);
-        let gaps: Vec<f64> = loads
+        let (gaps, anchors): (Vec<f64>, Vec<GapAnchor>) = loads
             .points
             .par_iter()
-            .map(|q| partner.gap(q.x).map_or(f64::NAN, |(g, _)| g))
-            .collect();
+            .map(|q| match partner {
+                PreparedPartner::Mesh(mesh) => match mesh.closest(q.x) {
+                    Some(c) => match partner_faces.get(c.face) {
+                        Some(&corners) => (
+                            c.gap_m,
+                            GapAnchor::Closest {
+                                corners,
+                                weights: c.weights,
+                                direction: c.direction,
+                            },
+                        ),
+                        None => (c.gap_m, GapAnchor::Queried),
+                    },
+                    None => (f64::NAN, GapAnchor::Beyond),
+                },
+                _ => (partner.gap(q.x).map_or(f64::NAN, |(g, _)| g), GapAnchor::Queried),
+            })
+            .unzip();
         // NaN: the point takes its density afresh at each held step.
         let du_dg = gaps
             .iter()
@@ -189,6 +248,7 @@ impl HeldAdhesion {
             u: loads.tractions.iter().zip(&loads.points).map(|(t, q)| -t.dot(&q.n)).collect(),
             du_dg,
             gaps,
+            anchors,
             partner: partner_x.to_vec(),
             partner_watched: partner_t
                 .iter()
@@ -256,13 +316,31 @@ impl HeldAdhesion {
             return None;
         }
         // Each point's density: linearised in its gap, or afresh (type docs).
+        let cutoff = partner.law().cutoff_m;
         let u: Option<Vec<(f64, bool)>> = points
             .par_iter()
             .enumerate()
             .map(|(k, q)| {
                 let (g0, k_g) = (self.gaps[k], self.du_dg[k]);
-                match partner.gap(q.x) {
-                    Some((g, _)) if g0.is_finite() && k_g.is_finite() && (g - g0).abs() <= distance_m => {
+                let gap = match self.anchors[k] {
+                    GapAnchor::Beyond => return Some((self.u[k], false)),
+                    GapAnchor::Closest {
+                        corners,
+                        weights,
+                        direction,
+                    } => {
+                        let partner_move: Vec3 = corners
+                            .iter()
+                            .zip(weights)
+                            .map(|(&a, w)| (partner_x[a as usize] - self.partner[a as usize]) * w)
+                            .sum();
+                        let g = g0 + direction.dot(&(q.x - self.points[k] - partner_move));
+                        (g < cutoff).then_some(g)
+                    }
+                    GapAnchor::Queried => partner.gap(q.x).map(|(g, _)| g),
+                };
+                match gap {
+                    Some(g) if g0.is_finite() && k_g.is_finite() && (g - g0).abs() <= distance_m => {
                         Some((self.u[k] + k_g * (g - g0), false))
                     }
                     None if g0.is_nan() => Some((self.u[k], false)),
@@ -386,8 +464,9 @@ mod tests {
     /// of either body, the force changes by the plate law's linearisation,
     /// 4.3 % less than the integral (the law's curvature; the change is
     /// 2.3 % of the force), the same whichever body moved; a move of both
-    /// counts twice, and beyond the distance, with another node count or
-    /// with a gap that changed by more than the distance, nothing is held.
+    /// counts twice, a slide of the copper along itself changes nothing,
+    /// and beyond the distance or with another node count nothing is held;
+    /// a gap that changed by more than the distance is taken afresh.
     #[test]
     fn a_held_integral_follows_the_gap_of_either_body() {
         let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
@@ -397,7 +476,7 @@ mod tests {
         let prepare = |px: &[Vec3]| PreparedPartner::new(&law, &Partner::Mesh { positions: px, faces: &pf }).unwrap();
         let partner = prepare(&px);
         let loads = partner.target_loads(&x, &faces).unwrap();
-        let held = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::z(); px.len()]);
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()]);
         let d = 1e-12;
         let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
         let up: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * d).collect();
@@ -419,7 +498,7 @@ mod tests {
         assert!(held.loads(&x, &faces, &partner, &px[1..], 1.0).is_none());
         // A partner moved without a watched node: the points' gaps changed by
         // more than the distance allows, so each takes its density afresh.
-        let unwatched = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::zeros(); px.len()]);
+        let unwatched = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::zeros(); px.len()]);
         let up2: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * 2.0 * d).collect();
         let moved2 = prepare(&up2);
         let afresh = unwatched.loads(&x, &faces, &moved2, &up2, 1.5 * d).expect("held, afresh");
@@ -467,6 +546,17 @@ mod tests {
             total(&moved),
             total(&model)
         );
+        // The partner slid along itself by 0.3 nm, under a third of its
+        // faces: no point's gap changed, so neither did its force.
+        let slid: Vec<Vec3> = px.iter().map(|p| p + Vec3::x() * 0.3e-9).collect();
+        let slide = held.loads(&x, &faces, &prepare(&slid), &slid, 0.31e-9).unwrap();
+        assert_eq!(slide.afresh, 0);
+        assert!(
+            (total(&slide.loads) - total(&loads)).abs() < 1e-9 * total(&loads).abs(),
+            "{:e} against {:e}",
+            total(&slide.loads),
+            total(&loads)
+        );
     }
 
     /// Pressed to 0.4 equilibrium gaps, below half of it, where the plate
@@ -488,7 +578,7 @@ mod tests {
         )
         .unwrap();
         let loads = partner.target_loads(&x, &faces).unwrap();
-        let held = HeldAdhesion::new(&loads, &partner, &px, &vec![Vec3::z(); px.len()]);
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()]);
         let d = 1e-13;
         let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
         let h = held.loads(&down, &faces, &partner, &px, 2.0 * d).expect("held");
