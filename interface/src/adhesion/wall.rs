@@ -140,9 +140,9 @@ impl LinearWall {
 ///   g_q = g_q(ref) + e_q · (Δx_q − Σ_a w_a Δy_a),
 ///
 /// Δx_q the point's move and Δy_a the partner corners' moves since the
-/// integral (the gradient of the distance to the closest point, exact for
-/// a point over a face's interior while the face stays flat; the error is
-/// of the order of the move squared over the face's curvature radius).
+/// integral (the gradient of the distance to the closest point: exact
+/// while the partner's face only translates, otherwise off by the order of
+/// the move squared over the gap).
 /// So a held step costs a few operations per point, not a closest-point
 /// search (on the relayed spreading run a third of the wall time late in
 /// the run), and the gap does not jump where the nearest partner face, or
