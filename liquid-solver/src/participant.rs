@@ -859,7 +859,7 @@ impl Participant for LiquidParticipant {
             _ => None,
         };
         if !prepared.is_empty() {
-            self.integrals.count(held.as_ref());
+            self.integrals.count(held.as_ref().map(|h| h.afresh));
         }
         match held {
             Some(h) => self.loads = vec![h.loads],

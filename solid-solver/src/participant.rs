@@ -207,11 +207,9 @@ impl Participant for SolidParticipant {
                 if self.sub.geometry() == Geometry::Mesh {
                     self.state.tractions = nodal_tractions(&self.faces, self.state.node_count(), &a.face_sums).0;
                 }
+                self.integrals.count((!a.integral).then_some(a.points_afresh));
                 if a.integral {
-                    self.integrals.integrals += 1;
                     self.held = a.held.take();
-                } else {
-                    self.integrals.points_afresh += a.points_afresh as u64;
                 }
             }
             _ => {

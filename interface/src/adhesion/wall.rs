@@ -383,10 +383,11 @@ pub struct HoldCounts {
 }
 
 impl HoldCounts {
-    /// Counts a coupling step: the integral taken, or the held loads.
-    pub fn count(&mut self, held: Option<&HeldLoads>) {
-        match held {
-            Some(h) => self.points_afresh += h.afresh as u64,
+    /// Counts a coupling step: the integral taken (`None`), or held loads
+    /// with this many points taken afresh ([`HeldLoads::afresh`]).
+    pub fn count(&mut self, held_afresh: Option<usize>) {
+        match held_afresh {
+            Some(n) => self.points_afresh += n as u64,
             None => self.integrals += 1,
         }
     }
