@@ -895,7 +895,7 @@ impl PartnerMesh {
                     p5 / 90.0 - p2 / 6.0
                 } else {
                     let ad = d.abs();
-                    let l = ((b - a) * ad).atan2(d2 + a * b) / ad;
+                    let l = libm::atan2((b - a) * ad, d2 + a * b) / ad;
                     -(h10p * l - p5) / 90.0 + (h4p * l - p2) / 6.0 + self.g_rc * l
                 }
             } else {
@@ -931,7 +931,7 @@ impl PartnerMesh {
         if g_h != 0.0 && d != 0.0 {
             // atan(b / d) - atan(a / d) as one arctangent (a and b on one
             // side of 0, so d^2 + a b > 0).
-            let outside = |a: f64, b: f64| if b > a { ((b - a) * d).atan2(d * d + a * b) } else { 0.0 };
+            let outside = |a: f64, b: f64| if b > a { libm::atan2((b - a) * d, d * d + a * b) } else { 0.0 };
             // (t0, t1) minus (-tc, tc).
             let w = outside(t0, t1.min(-tc)) + outside(t0.max(tc), t1);
             outside_q = g_h * w / d;
@@ -1052,13 +1052,15 @@ struct EdgeSpan {
 }
 
 /// J_m = \int_a^b (t^2 + D^2)^-m dt for m = 1..=5 (0 <= a <= b, `dd` = D^2 > 0):
-/// J_1 = (atan(b / D) - atan(a / D)) / D, taken as one arctangent, and
+/// J_1 = (atan(b / D) - atan(a / D)) / D, taken as one arctangent (the
+/// `libm` crate's, faster than the C library's, which took a quarter of
+/// a spreading run's time), and
 /// J_{m+1} = [t / (t^2 + D^2)^m]_a^b / (2 m D^2) + (2m - 1) / (2 m D^2) J_m.
 #[inline]
 fn power_integrals(a: f64, b: f64, dd: f64) -> [f64; 5] {
     let big_d = dd.sqrt();
     let mut j = [0.0; 5];
-    j[0] = ((b - a) * big_d).atan2(dd + a * b) / big_d;
+    j[0] = libm::atan2((b - a) * big_d, dd + a * b) / big_d;
     let (ia, ib) = (1.0 / (a * a + dd), 1.0 / (b * b + dd));
     let (mut pa, mut pb) = (a * ia, b * ib);
     let inv_dd = 1.0 / dd;
