@@ -343,6 +343,14 @@ fn plate_gap_attraction_and_work_of_adhesion() {
     }
     let k0 = interface::adhesion::plate_gap_stiffness_truncated(&law, a0c);
     assert!((k0 / -8.5e19 - 1.0).abs() < 0.02, "{k0:e}");
+    // Its curvature is the stiffness's derivative likewise.
+    for a in [0.9 * a0c, a0c, 1.5 * a0c, 0.8 * NM, 1.4 * NM] {
+        let h = 1e-6 * a;
+        let k = |a| interface::adhesion::plate_gap_stiffness_truncated(&law, a);
+        let fd = (k(a + h) - k(a - h)) / (2.0 * h);
+        let c = interface::adhesion::plate_gap_curvature_truncated(&law, a);
+        assert!((c - fd).abs() < 1e-7 * c.abs().max(1e27), "{a:e}: {c:e} vs {fd:e}");
+    }
     // Largest attraction.
     let am = max_attraction_gap(&law);
     let pm = plate_normal_traction(&inf, am);

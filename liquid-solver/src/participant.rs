@@ -34,13 +34,13 @@
 //! # The integral held over several steps
 //! With `adhesion.refresh_gap_fraction` against a meshed partner the
 //! integral's rule and energy densities are held from step to step, each
-//! density moved by the plate law's derivative for its point's change of
-//! gap, until a point of the rule or a partner node the partner's adhesion
-//! reached has moved that fraction of the equilibrium gap
-//! ([`HeldAdhesion`]; points where the linearisation cannot hold take their
-//! density afresh); the wetting, the wall model and the substeps are as
-//! always. An integral is held only where the next step's moves, from the
-//! two bodies' speeds, may stay within that distance
+//! density moved by the plate law's expansion to second order for its
+//! point's change of gap, until a point of the rule or a watched partner
+//! node has moved that fraction of the equilibrium gap ([`HeldAdhesion`];
+//! points where the expansion cannot hold take their density afresh);
+//! the wetting, the wall model and the substeps are as always. An
+//! integral is held only where the next step's moves, from the two
+//! bodies' speeds, may stay within that distance
 //! ([`HeldAdhesion::may_hold`]). The observables take the held loads at
 //! the recorded positions where they hold (the integral otherwise), as the
 //! solid reports the loads it applied, so the recorded imbalance compares
@@ -869,7 +869,7 @@ impl Participant for LiquidParticipant {
                     .map(|p| p.target_loads(x, faces))
                     .collect::<Result<_, _>>()
                     .map_err(|e| ParticipantError::Partner(e.to_string()))?;
-                let partner_vt = (&partner.velocities[..], &partner.tractions[..]);
+                let partner_vt = (&partner.velocities[..], &partner.tractions[..], &partner.faces[..]);
                 let worth =
                     holdable && HeldAdhesion::may_hold(&self.loads[0], self.solver.velocities(), faces, partner_vt, dt, self.refresh_m);
                 self.held = worth.then(|| {

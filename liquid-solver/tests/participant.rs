@@ -402,10 +402,11 @@ fn copper_top(z: f64) -> InterfaceState {
 /// by 1.2 pm after two steps. The held run takes its integral once, since
 /// no point has moved by 1.94 pm, and its adhesion force at the last
 /// step's start follows the integral's change since the first step (the
-/// rise pulls 0.9 % harder on the drop) to 2 % of that change (0.56 %
-/// measured); the densities of the first integral kept as they were would
-/// miss all of it. Once the copper has risen by 3 pm the integral is taken
-/// again.
+/// rise pulls 0.9 % harder on the drop) to 1e-3 of that change (1.2e-5
+/// measured: over a flat copper top the plate law's expansion to second
+/// order is the density's; to first order it was 0.56 % off); the
+/// densities of the first integral kept as they were would miss all of
+/// it. Once the copper has risen by 3 pm the integral is taken again.
 #[test]
 fn a_held_integral_follows_the_copper_until_it_moves_too_far() {
     let dt = 10e-15;
@@ -435,7 +436,7 @@ fn a_held_integral_follows_the_copper_until_it_moves_too_far() {
         first.norm()
     );
     assert!(change > 0.005 * first.norm(), "the rise matters: {change:e} N");
-    assert!(off < 0.02 * change, "{off:e} N against {change:e} N");
+    assert!(off < 1e-3 * change, "{off:e} N against {change:e} N");
     held.advance(dt, &copper_top(3e-12)).unwrap();
     assert_eq!(held.observables()["adhesion_integrals"], 2.0);
 }

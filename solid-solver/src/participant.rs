@@ -329,11 +329,12 @@ mod tests {
     /// steps, the default scene's copper with `refresh_gap_fraction = 0.01`
     /// holds its first integral (nothing has moved by 1.94 pm) and its
     /// adhesion force follows the integral's change (the patch pulls 1.2 %
-    /// harder) to 25 % of it (16 % measured: the patch is smaller than the
+    /// harder) to 13 % of it (9.7 % measured, 16 % with the plate law's
+    /// expansion to first order only: the patch is smaller than the
     /// cutoff, so the copper under it feels less than a plate, and its
-    /// density changes less than the plate law's derivative says; the
+    /// density changes less than the plate law's derivatives say; the
     /// liquid's test over a copper top, `liquid-solver/tests/participant.rs`,
-    /// follows to 0.6 %); once the patch has come down by 3 pm the
+    /// follows to 1.2e-5); once the patch has come down by 3 pm the
     /// integral is taken again.
     #[test]
     fn the_copper_holds_its_integral_while_the_liquid_stays_near() {
@@ -360,7 +361,7 @@ mod tests {
         );
         println!("change {change:e} N of {:e} N, held off by {off:e} N", first.norm());
         assert!(change > 0.005 * first.norm(), "the patch's move matters: {change:e} N");
-        assert!(off < 0.25 * change, "{off:e} N against {change:e} N");
+        assert!(off < 0.13 * change, "{off:e} N against {change:e} N");
         held.advance(dt, &liquid_patch(0.217e-9)).unwrap();
         assert_eq!(held.observables()["adhesion_integrals"], 2.0);
     }

@@ -350,7 +350,7 @@ impl Substrate {
                 };
                 let held = match (&holding, integral) {
                     (Some(h), true) => {
-                        let partner_vt = (h.partner_velocities, h.partner_tractions);
+                        let partner_vt = (h.partner_velocities, h.partner_tractions, faces);
                         HeldAdhesion::may_hold(&loads, e.velocities(), quads, partner_vt, h.step_s, h.distance_m)
                             .then(|| HeldAdhesion::new(&loads, &partner, (positions, faces), h.partner_tractions))
                     }

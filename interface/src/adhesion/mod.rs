@@ -37,8 +37,8 @@ pub use direct::Tensor;
 pub use lj::LjParams;
 pub use plate::{
     equilibrium_gap, equilibrium_gap_truncated, max_attraction_gap, max_attractive_traction, plate_energy_truncated,
-    plate_gap_stiffness_truncated, plate_normal_traction, plate_normal_traction_truncated, plate_stress_zz, plate_stress_zz_truncated,
-    work_of_adhesion, work_of_adhesion_truncated,
+    plate_gap_curvature_truncated, plate_gap_stiffness_truncated, plate_normal_traction, plate_normal_traction_truncated, plate_stress_zz,
+    plate_stress_zz_truncated, work_of_adhesion, work_of_adhesion_truncated,
 };
 pub use prepared::{PreparedPartner, TargetLoads, TARGET_MAX_DEPTH, TARGET_TOLERANCE};
 pub use sphere::{sphere_stress, sphere_stress_as_printed, sphere_stress_truncated, SphereStress};

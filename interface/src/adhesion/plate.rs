@@ -54,6 +54,19 @@ pub fn plate_gap_stiffness_truncated(law: &LjParams, a_m: f64) -> f64 {
     2.0 * PI * law.beta_product() * (law.g_truncated(a_m) - a_m * a_m * law.psi(a_m))
 }
 
+/// Curvature of the truncated plate law, d²p_c/da², Pa/m²: the derivative
+/// of [`plate_gap_stiffness_truncated`], with dG/da = -a psi(a),
+/// -2 pi beta_k beta_l a [3 psi(a) + a psi'(a)], which the closed form of
+/// psi (2.12) turns into 2 pi beta_k beta_l a phi(a), phi the pair
+/// potential (2.6); 0 beyond the cutoff (about 4e30 Pa/m² at 0.2 nm for
+/// water–copper: the stiffness changes by a twentieth over a picometre).
+pub fn plate_gap_curvature_truncated(law: &LjParams, a_m: f64) -> f64 {
+    if a_m >= law.cutoff_m {
+        return 0.0;
+    }
+    2.0 * PI * law.beta_product() * a_m * law.phi(a_m)
+}
+
 /// Equilibrium gap of the plate law, where p(a) = 0: a0 = sigma_0 15^(-1/6), m
 /// (0.1943 nm for sigma_0 = 0.305 nm).
 pub fn equilibrium_gap(law: &LjParams) -> f64 {

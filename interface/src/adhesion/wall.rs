@@ -25,7 +25,9 @@
 //! guard stopped the run (README, *The longer steps met a coupling
 //! instability*).
 
-use super::{equilibrium_gap_truncated, plate_gap_stiffness_truncated, PreparedPartner, TargetLoads};
+use super::{
+    equilibrium_gap_truncated, plate_gap_curvature_truncated, plate_gap_stiffness_truncated, LjParams, PreparedPartner, TargetLoads,
+};
 use fem::surface::FaceNodes;
 use fem::{SurfaceQuadrature, Vec3};
 use rayon::prelude::*;
@@ -118,18 +120,23 @@ impl LinearWall {
 /// Once a drop spreads slowly, its surface and the partner's move by a
 /// fraction of a picometre per coupling step, while the integral over the
 /// partner costs most of the step. So the target rule of the last integral
-/// and its energy densities u_q are kept, each with the plate law's
-/// derivative at its point's gap for the change of that gap since then
-/// (the gap to the partner as it is now, so the partner's own motion is in
-/// it too),
+/// and its energy densities u_q are kept, each moved by the plate law's
+/// Taylor expansion to second order at its point's gap for the change of
+/// that gap since then (the gap to the partner as it is now, so the
+/// partner's own motion is in it too), with Δg_q = g_q − g_q(ref),
 ///
-///   u_q = u_q(ref) + dp_c/dg(max(g_q(ref), a_c / 2)) (g_q − g_q(ref)),
+///   u_q = u_q(ref) + p_c'(g_q(ref)) Δg_q + p_c''(g_q(ref)) Δg_q² / 2,
 ///   t_q = −u_q n_q,
 ///
-/// at the rule's points on the body as it is now (a_c the equilibrium gap;
-/// against a flat partner u is the plate law's p_c of the gap, so this is
-/// its linearisation), until a point of the rule or a partner node the
-/// partner's own adhesion reached has moved farther than the given
+/// at the rule's points on the body as it is now (p_c' and p_c'' the
+/// plate law's gap stiffness and curvature; against a flat partner u is
+/// the plate law's p_c of the gap, so this is its expansion). The
+/// curvature term matters: near the equilibrium gap the stiffness changes
+/// by a twentieth over a picometre, so the first-order model misses 4.3 %
+/// of a 1 pm change over a copper patch, the second-order one 8.5e-4 (the
+/// tests below). The loads are held until a point of the rule or a
+/// watched partner node (one the partner's own adhesion reached, or a
+/// corner of a face with such a node) has moved farther than the given
 /// distance: then the integral is taken again.
 ///
 /// Against a meshed partner the gap is not searched for again: each point
@@ -149,35 +156,35 @@ impl LinearWall {
 /// the side of it a point is on, changes between steps near a contact line.
 /// Against a rigid partner the gap is its closed form, taken again.
 ///
-/// Some points are not linearised but take their energy density afresh
+/// Some points are not expanded but take their energy density afresh
 /// from the partner at each held step (one point's integral,
 /// [`PreparedPartner::energy_density`]): those whose gap at the integral
 /// was below half the equilibrium gap (a negative signed gap included),
 /// where the plate law's derivative is a thousand times its value at
 /// contact and no longer describes the density; those whose gap has
-/// since changed by more than the distance (a partner node that the
-/// partner's adhesion did not reach, and so is not watched, moved that
-/// far); and those that went beyond the cutoff. A point beyond the cutoff
-/// at the integral keeps no adhesion while held: with both bodies moved by
-/// less than the distance it lies at most that far within the cutoff,
-/// where the truncated law's density vanishes.
+/// since changed by more than the distance (a partner node that is not
+/// watched moved that far); and those that went beyond the cutoff. A
+/// point beyond the cutoff at the integral keeps no adhesion while held:
+/// with both bodies moved by less than the distance it lies at most that
+/// far within the cutoff, where the truncated law's density vanishes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldAdhesion {
     rule: SurfaceQuadrature,
     /// The rule's points at the integral, m.
     points: Vec<Vec3>,
-    /// The energy density at each point then, J/m³, and its derivative in
-    /// the point's gap, J/m⁴ (0 where the point had no gap, NaN where it
-    /// is taken afresh at each held step: a gap below half the equilibrium gap).
+    /// The energy density at each point then, J/m³, and its first and
+    /// second derivatives in the point's gap, J/m⁴ and J/m⁵ (0 where the
+    /// point had no gap, NaN where it is taken afresh at each held step: a
+    /// gap below half the equilibrium gap).
     u: Vec<f64>,
     du_dg: Vec<f64>,
+    d2u_dg2: Vec<f64>,
     /// Each point's gap then, m (NaN: beyond the cutoff), and how it is
     /// followed while held.
     gaps: Vec<f64>,
     anchors: Vec<GapAnchor>,
     /// The partner's interface node positions at the integral, m, and the
-    /// nodes watched: those its own adhesion reached (a non-zero reported
-    /// traction).
+    /// nodes watched ([`watched_nodes`]).
     partner: Vec<Vec3>,
     partner_watched: Vec<usize>,
 }
@@ -234,55 +241,52 @@ impl HeldAdhesion {
             })
             .unzip();
         // NaN: the point takes its density afresh at each held step.
-        let du_dg = gaps
-            .iter()
-            .map(|&g| match g {
-                g if g >= floor => plate_gap_stiffness_truncated(&law, g),
-                g if g.is_nan() => 0.0,
-                _ => f64::NAN,
-            })
-            .collect();
+        let derivative = |d: fn(&LjParams, f64) -> f64| -> Vec<f64> {
+            gaps.iter()
+                .map(|&g| match g {
+                    g if g >= floor => d(&law, g),
+                    g if g.is_nan() => 0.0,
+                    _ => f64::NAN,
+                })
+                .collect()
+        };
+        let (du_dg, d2u_dg2) = (derivative(plate_gap_stiffness_truncated), derivative(plate_gap_curvature_truncated));
         HeldAdhesion {
             rule: loads.rule.clone(),
             points: loads.points.iter().map(|q| q.x).collect(),
             u: loads.tractions.iter().zip(&loads.points).map(|(t, q)| -t.dot(&q.n)).collect(),
             du_dg,
+            d2u_dg2,
             gaps,
             anchors,
             partner: partner_x.to_vec(),
-            partner_watched: partner_t
-                .iter()
-                .enumerate()
-                .filter(|(_, t)| t.norm_squared() > 0.0)
-                .map(|(n, _)| n)
-                .collect(),
+            partner_watched: watched_nodes(partner_faces, partner_t),
         }
     }
 
     /// Whether an integral `loads` just taken on the body with node
     /// velocities `v` (m/s) and `faces`, against a partner with node
-    /// velocities `partner_v` (m/s) and reported tractions `partner_t`
-    /// (Pa), may be held over the next coupling step of `dt_s`: the
-    /// fastest point of its rule plus the fastest partner node it would
-    /// watch, over `dt_s`, stay within `distance_m`. Where they do not, a
-    /// hold would be refused at the next step, so holding is not worth the
-    /// closest-point query per point that [`Self::new`] costs.
+    /// velocities `partner_v` (m/s), reported tractions `partner_t` (Pa)
+    /// and faces `partner_faces` (empty for a rigid partner), may be held
+    /// over the next coupling step of `dt_s`: the fastest point of its rule
+    /// plus the fastest partner node it would watch, over `dt_s`, stay
+    /// within `distance_m`. Where they do not, a hold would be refused at
+    /// the next step, so holding is not worth the closest-point query per
+    /// point that [`Self::new`] costs.
     pub fn may_hold<F: FaceNodes>(
         loads: &TargetLoads,
         v: &[Vec3],
         faces: &[F],
-        (partner_v, partner_t): (&[Vec3], &[Vec3]),
+        (partner_v, partner_t, partner_faces): (&[Vec3], &[Vec3], &[[u32; 4]]),
         dt_s: f64,
         distance_m: f64,
     ) -> bool {
         // The rule's points placed on the velocities: each a convex
         // combination of its face's corner velocities.
         let own = loads.rule.points(v, faces).iter().map(|q| q.x.norm()).fold(0.0, f64::max);
-        let partner = partner_v
-            .iter()
-            .zip(partner_t)
-            .filter(|(_, t)| t.norm_squared() > 0.0)
-            .map(|(v, _)| v.norm())
+        let partner = watched_nodes(partner_faces, partner_t)
+            .into_iter()
+            .map(|n| partner_v[n].norm())
             .fold(0.0, f64::max);
         (own + partner) * dt_s <= distance_m
     }
@@ -315,13 +319,13 @@ impl HeldAdhesion {
         if (own_move + partner_move).is_nan() || own_move + partner_move > distance_m {
             return None;
         }
-        // Each point's density: linearised in its gap, or afresh (type docs).
+        // Each point's density: expanded in its gap, or afresh (type docs).
         let cutoff = partner.law().cutoff_m;
         let u: Option<Vec<(f64, bool)>> = points
             .par_iter()
             .enumerate()
             .map(|(k, q)| {
-                let (g0, k_g) = (self.gaps[k], self.du_dg[k]);
+                let (g0, k_g, c_g) = (self.gaps[k], self.du_dg[k], self.d2u_dg2[k]);
                 let gap = match self.anchors[k] {
                     GapAnchor::Beyond => return Some((self.u[k], false)),
                     GapAnchor::Closest {
@@ -341,7 +345,8 @@ impl HeldAdhesion {
                 };
                 match gap {
                     Some(g) if g0.is_finite() && k_g.is_finite() && (g - g0).abs() <= distance_m => {
-                        Some((self.u[k] + k_g * (g - g0), false))
+                        let dg = g - g0;
+                        Some((self.u[k] + dg * (k_g + 0.5 * c_g * dg), false))
                     }
                     None if g0.is_nan() => Some((self.u[k], false)),
                     _ => partner.energy_density(q.x).ok().map(|u| (u, true)),
@@ -359,6 +364,28 @@ impl HeldAdhesion {
             afresh: u.iter().filter(|(_, afresh)| *afresh).count(),
         })
     }
+}
+
+/// The partner nodes a held integral watches, ascending: those the
+/// partner's own adhesion reached (a non-zero reported traction in
+/// `tractions`, Pa) and every corner of a face in `faces` with such a
+/// node. The density a point feels comes from whole faces, so a face that
+/// reaches into the cutoff moves the density with all its corners (the
+/// free surface's corners just above the contact line lie beyond the
+/// copper's reach).
+fn watched_nodes(faces: &[[u32; 4]], tractions: &[Vec3]) -> Vec<usize> {
+    let reached = |n: usize| tractions.get(n).is_some_and(|t| t.norm_squared() > 0.0);
+    let mut watched: Vec<bool> = (0..tractions.len()).map(reached).collect();
+    for face in faces {
+        if face.iter().any(|&n| reached(n as usize)) {
+            for &n in face {
+                if let Some(w) = watched.get_mut(n as usize) {
+                    *w = true;
+                }
+            }
+        }
+    }
+    watched.iter().enumerate().filter(|(_, &w)| w).map(|(n, _)| n).collect()
 }
 
 /// The loads of a held integral ([`HeldAdhesion::loads`]).
@@ -402,7 +429,7 @@ impl HoldCounts {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::adhesion::{plate_normal_traction_truncated, LjParams, Partner};
+    use crate::adhesion::{plate_normal_traction_truncated, Partner};
 
     /// Above a rigid plate the model is the plate law's linearisation: a
     /// node moved by 0.01 pm towards the plate sees the force change the
@@ -460,21 +487,34 @@ mod tests {
         (x, faces)
     }
 
+    /// The law of the tests below with its equilibrium gap (m), a 10 x 10 nm
+    /// copper patch of 1 nm faces facing up at z = 0, and a 2 x 2 nm patch
+    /// of 0.5 nm liquid faces facing down at `gap` equilibrium gaps above it.
+    #[allow(clippy::type_complexity)]
+    fn patch_over_copper(gap: f64) -> (LjParams, f64, (Vec<Vec3>, Vec<[u32; 4]>), (Vec<Vec3>, Vec<[u32; 4]>)) {
+        let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
+        let a0 = equilibrium_gap_truncated(&law);
+        (law, a0, grid(10, 1e-9, 0.0, true), grid(4, 0.5e-9, gap * a0, false))
+    }
+
+    /// The copper patch `px`, `pf` prepared as a meshed partner.
+    fn copper(law: &LjParams, px: &[Vec3], pf: &[[u32; 4]]) -> PreparedPartner {
+        PreparedPartner::new(law, &Partner::Mesh { positions: px, faces: pf }).unwrap()
+    }
+
     /// A 2 x 2 nm patch of liquid faces above a 10 x 10 nm copper patch at
     /// 1.1 equilibrium gaps: held over a move of 1 pm towards the copper,
-    /// of either body, the force changes by the plate law's linearisation,
-    /// 4.3 % less than the integral (the law's curvature; the change is
-    /// 2.3 % of the force), the same whichever body moved; a move of both
+    /// of either body, the force changes by the plate law's expansion to
+    /// second order, off the integral's change by 8.5e-4 of it (bar 5e-3;
+    /// the first-order model was 4.3 % off; the change is 2.3 % of the
+    /// force), the same whichever body moved; a move of both
     /// counts twice, a slide of the copper along itself changes nothing,
     /// and beyond the distance or with another node count nothing is held;
     /// a gap that changed by more than the distance is taken afresh.
     #[test]
     fn a_held_integral_follows_the_gap_of_either_body() {
-        let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
-        let a0 = equilibrium_gap_truncated(&law);
-        let (px, pf) = grid(10, 1e-9, 0.0, true);
-        let (x, faces) = grid(4, 0.5e-9, 1.1 * a0, false);
-        let prepare = |px: &[Vec3]| PreparedPartner::new(&law, &Partner::Mesh { positions: px, faces: &pf }).unwrap();
+        let (law, a0, (px, pf), (x, faces)) = patch_over_copper(1.1);
+        let prepare = |px: &[Vec3]| copper(&law, px, &pf);
         let partner = prepare(&px);
         let loads = partner.target_loads(&x, &faces).unwrap();
         let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()]);
@@ -482,7 +522,7 @@ mod tests {
         let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
         let up: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * d).collect();
         let same = held.loads(&x, &faces, &partner, &px, 0.0).expect("nothing moved");
-        assert_eq!(same.afresh, 0, "every point linearised");
+        assert_eq!(same.afresh, 0, "every point expanded");
         let same = same.loads;
         assert!(same.rule == loads.rule && same.points == loads.points, "the same rule and points");
         for (a, b) in same.tractions.iter().zip(&loads.tractions) {
@@ -514,31 +554,34 @@ mod tests {
         let model = held.loads(&down, &faces, &partner, &px, 1.01 * d).unwrap().loads;
         let (change, held_change) = (total(&exact) - total(&loads), total(&model) - total(&loads));
         // Over the patch's 4 nm² the plate law's exact change and its
-        // linearisation: the integral and the held loads are those.
+        // expansion to second order: the integral and the held loads are those.
         let g = 1.1 * a0;
         let plate = 4e-18 * (plate_normal_traction_truncated(&law, g - d) - plate_normal_traction_truncated(&law, g));
         let linear = -4e-18 * d * plate_gap_stiffness_truncated(&law, g);
+        let quadratic = linear + 4e-18 * 0.5 * d * d * plate_gap_curvature_truncated(&law, g);
         println!(
-            "force {:e} N; over 1 pm the integral's change {change:e} N (plate law {plate:e}), held {held_change:e} N (linear {linear:e})",
-            total(&loads)
+            "force {:e} N; over 1 pm the integral's change {change:e} N (plate law {plate:e}), held {held_change:e} N \
+             (second order {quadratic:e}, first order {linear:e}); held off by {:.2e} of the change",
+            total(&loads),
+            (held_change - change).abs() / change.abs()
         );
-        assert!((change - plate).abs() < 1e-9 * plate.abs() && (held_change - linear).abs() < 1e-9 * linear.abs());
+        assert!((change - plate).abs() < 1e-9 * plate.abs() && (held_change - quadratic).abs() < 1e-9 * quadratic.abs());
         assert!(
             change.abs() > 0.02 * total(&loads).abs(),
             "the move matters: {change:e} of {:e}",
             total(&loads)
         );
         assert!(
-            (held_change - change).abs() < 0.05 * change.abs(),
+            (held_change - change).abs() < 0.005 * change.abs(),
             "held {held_change:e} against {change:e}"
         );
         // Whether holding is worth it: a point's and a watched node's speed
         // over the step, against the distance.
         let (v, pv) = (vec![Vec3::z(); x.len()], vec![Vec3::z() * 0.5; px.len()]);
         let (pt, unwatched_t) = (vec![Vec3::z(); px.len()], vec![Vec3::zeros(); px.len()]);
-        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &pt), d, 1.51 * d));
-        assert!(!HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &pt), d, 1.49 * d));
-        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &unwatched_t), d, 1.01 * d));
+        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &pt, &pf), d, 1.51 * d));
+        assert!(!HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &pt, &pf), d, 1.49 * d));
+        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&pv, &unwatched_t, &pf), d, 1.01 * d));
         // The partner moved instead: the same gaps, the same forces.
         let moved = held.loads(&x, &faces, &prepare(&up), &up, 1.01 * d).unwrap().loads;
         assert!(
@@ -560,24 +603,57 @@ mod tests {
         );
     }
 
+    /// A partner whose adhesion reached one node (the centre of the copper
+    /// patch of `a_held_integral_follows_the_gap_of_either_body`) is
+    /// watched at every corner of the four faces around it: a corner of
+    /// them moved beyond the distance ends the hold, and its speed is
+    /// counted by `may_hold`; a node on none of them (the patch's corner, 7
+    /// nm away) is not watched.
+    #[test]
+    fn every_corner_of_a_face_the_partner_reached_is_watched() {
+        let (law, _, (px, pf), (x, faces)) = patch_over_copper(1.1);
+        let partner = copper(&law, &px, &pf);
+        let loads = partner.target_loads(&x, &faces).unwrap();
+        let (centre, beside, far) = (5 + 11 * 5, 4 + 11 * 4, 0);
+        let mut pt = vec![Vec3::zeros(); px.len()];
+        pt[centre] = Vec3::z();
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &pt);
+        let d = 1e-12;
+        let moved = |n: usize| {
+            let mut y = px.clone();
+            y[n].z += 2.0 * d;
+            y
+        };
+        let (beside_moved, far_moved) = (moved(beside), moved(far));
+        let (p_beside, p_far) = (copper(&law, &beside_moved, &pf), copper(&law, &far_moved, &pf));
+        assert!(
+            held.loads(&x, &faces, &p_beside, &beside_moved, 1.5 * d).is_none(),
+            "a watched corner moved"
+        );
+        assert!(
+            held.loads(&x, &faces, &p_far, &far_moved, 1.5 * d).is_some(),
+            "a node on no reached face"
+        );
+        let v = vec![Vec3::zeros(); x.len()];
+        let speed = |n: usize| {
+            let mut pv = vec![Vec3::zeros(); px.len()];
+            pv[n] = Vec3::z();
+            pv
+        };
+        assert!(!HeldAdhesion::may_hold(&loads, &v, &faces, (&speed(beside), &pt, &pf), d, 0.5 * d));
+        assert!(HeldAdhesion::may_hold(&loads, &v, &faces, (&speed(far), &pt, &pf), d, 0.5 * d));
+        assert_eq!(watched_nodes(&pf, &pt).len(), 9, "the centre and the 8 corners around it");
+        assert_eq!(watched_nodes(&[], &pt), vec![centre], "no faces: the reached nodes alone");
+    }
+
     /// Pressed to 0.4 equilibrium gaps, below half of it, where the plate
     /// law's derivative is hundreds of times its value at contact, a held
     /// patch takes each point's density afresh: over a 0.1 pm move the
     /// force is the integral's on the same rule, not the derivative's.
     #[test]
     fn a_point_pressed_below_half_the_gap_takes_its_density_afresh() {
-        let law = LjParams::WATER_COPPER.with_cutoff(1.5e-9);
-        let a0 = equilibrium_gap_truncated(&law);
-        let (px, pf) = grid(10, 1e-9, 0.0, true);
-        let (x, faces) = grid(4, 0.5e-9, 0.4 * a0, false);
-        let partner = PreparedPartner::new(
-            &law,
-            &Partner::Mesh {
-                positions: &px,
-                faces: &pf,
-            },
-        )
-        .unwrap();
+        let (law, a0, (px, pf), (x, faces)) = patch_over_copper(0.4);
+        let partner = copper(&law, &px, &pf);
         let loads = partner.target_loads(&x, &faces).unwrap();
         let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()]);
         let d = 1e-13;
