@@ -41,7 +41,9 @@
 //! the wetting, the wall model and the substeps are as always. An
 //! integral is held only where the next step's moves, from the two
 //! bodies' speeds, may stay within that distance
-//! ([`HeldAdhesion::may_hold`]). The observables take the held loads at
+//! ([`HeldAdhesion::may_hold`]), and while its force and the copper's
+//! reported one stay as balanced as at the integral
+//! ([`HeldAdhesion::balanced`]). The observables take the held loads at
 //! the recorded positions where they hold (the integral otherwise), as the
 //! solid reports the loads it applied, so the recorded imbalance compares
 //! what the two bodies feel.
@@ -244,6 +246,9 @@ pub struct LiquidParticipant {
     /// against, m (empty otherwise): what the observables' held loads are
     /// checked against, as the last step's `partners` are.
     held_partner_x: Vec<Vec3>,
+    /// The adhesion force the partner reported at that step, N (what the
+    /// held loads' balance is judged against, [`HeldAdhesion::balanced`]).
+    held_partner_force: Vec3,
 }
 
 /// When the liquid rezones its mesh ([`crate::rezone`]) and what the
@@ -515,6 +520,7 @@ impl LiquidParticipant {
             held: None,
             integrals: HoldCounts::default(),
             held_partner_x: Vec::new(),
+            held_partner_force: Vec3::zeros(),
         };
         p.gather();
         p
@@ -854,8 +860,11 @@ impl Participant for LiquidParticipant {
         if holdable {
             self.held_partner_x.extend_from_slice(&partner.positions);
         }
+        self.held_partner_force = partner.force;
         let held = match (&self.held, holdable) {
-            (Some(h), true) => h.loads(x, faces, &prepared[0], &partner.positions, self.refresh_m),
+            (Some(h), true) => h
+                .loads(x, faces, &prepared[0], &partner.positions, self.refresh_m)
+                .filter(|l| h.balanced(l, partner.force)),
             _ => None,
         };
         if !prepared.is_empty() {
@@ -878,6 +887,7 @@ impl Participant for LiquidParticipant {
                         &prepared[0],
                         (&partner.positions, &partner.faces),
                         &partner.tractions,
+                        partner.force,
                     )
                 });
             }
@@ -982,7 +992,9 @@ impl Participant for LiquidParticipant {
         // next step would apply while they hold), not an integral that
         // holding saves.
         let held_now = match (&self.held, &self.partners[..]) {
-            (Some(h), [p]) => h.loads(x, faces, p, &self.held_partner_x, self.refresh_m),
+            (Some(h), [p]) => h
+                .loads(x, faces, p, &self.held_partner_x, self.refresh_m)
+                .filter(|l| h.balanced(l, self.held_partner_force)),
             _ => None,
         };
         let per_partner: Option<Vec<(Vec<SurfacePoint>, Vec3, f64)>> = match held_now {

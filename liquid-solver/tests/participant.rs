@@ -4,7 +4,7 @@
 //! step), the interface it describes is its surface, and a checkpoint
 //! repeats steps bitwise.
 
-use interface::adhesion::{plate_stress_zz_truncated, PreparedPartner};
+use interface::adhesion::{plate_stress_zz_truncated, PreparedPartner, HOLD_BALANCE_DRIFT};
 use interface::exchange::{Geometry, InterfaceState, Role};
 use interface::participant::Participant;
 use interface::scene::{Bodies, Plan};
@@ -417,8 +417,10 @@ fn a_held_integral_follows_the_copper_until_it_moves_too_far() {
         "the count is for held runs"
     );
     let mut first = Vec3::zeros();
-    for top in [0.0, 0.0, 1.2e-12, 1.2e-12].map(copper_top) {
+    for mut top in [0.0, 0.0, 1.2e-12, 1.2e-12].map(copper_top) {
         every.advance(dt, &top).unwrap();
+        // The copper reports the reaction to the liquid's integral.
+        top.force = -every.state().force;
         held.advance(dt, &top).unwrap();
         if first == Vec3::zeros() {
             first = every.state().force;
@@ -437,6 +439,36 @@ fn a_held_integral_follows_the_copper_until_it_moves_too_far() {
     );
     assert!(change > 0.005 * first.norm(), "the rise matters: {change:e} N");
     assert!(off < 1e-3 * change, "{off:e} N against {change:e} N");
-    held.advance(dt, &copper_top(3e-12)).unwrap();
+    let mut top = copper_top(3e-12);
+    every.advance(dt, &top).unwrap();
+    top.force = -every.state().force;
+    held.advance(dt, &top).unwrap();
     assert_eq!(held.observables()["adhesion_integrals"], 2.0);
+}
+
+/// A held integral also ends once the copper's reported adhesion force and
+/// the liquid's held one drift apart: with the copper reporting the
+/// reaction to the integral, but off by `drift` times the liquid's Σ|t| da
+/// from its third step on (the top risen by 0.6 pm, within the distance),
+/// the liquid keeps holding at 0.8 `HOLD_BALANCE_DRIFT` and takes the
+/// integral again at 1.25 times it.
+#[test]
+fn a_held_integral_ends_when_the_two_forces_drift_apart() {
+    let dt = 10e-15;
+    let integrals = |drift: f64| {
+        let mut every = LiquidParticipant::from_plan(&held_plan(0.0)).unwrap();
+        let mut held = LiquidParticipant::from_plan(&held_plan(0.01)).unwrap();
+        for (k, mut top) in [0.0, 0.0, 0.6e-12].map(copper_top).into_iter().enumerate() {
+            every.advance(dt, &top).unwrap();
+            top.force = -every.state().force;
+            if k == 2 {
+                let scale = every.observables()["adhesion_force_abs_n"];
+                top.force += Vec3::z() * drift * scale;
+            }
+            held.advance(dt, &top).unwrap();
+        }
+        held.observables()["adhesion_integrals"]
+    };
+    assert_eq!(integrals(0.8 * HOLD_BALANCE_DRIFT), 1.0, "within the drift: held");
+    assert_eq!(integrals(1.25 * HOLD_BALANCE_DRIFT), 2.0, "beyond it: the integral again");
 }

@@ -195,6 +195,7 @@ impl Participant for SolidParticipant {
                     partner_tractions: &partner.tractions,
                     partner_velocities: &partner.velocities,
                     step_s: dt,
+                    partner_force: partner.force,
                 });
                 let mut a = self
                     .sub
@@ -349,7 +350,10 @@ mod tests {
         let mut first = Vec3::zeros();
         for z in [0.22e-9, 0.22e-9, 0.219e-9, 0.219e-9] {
             every.advance(dt, &liquid_patch(z)).unwrap();
-            held.advance(dt, &liquid_patch(z)).unwrap();
+            // The liquid reports the reaction to the copper's integral.
+            let mut patch = liquid_patch(z);
+            patch.force = -every.state().force;
+            held.advance(dt, &patch).unwrap();
             if first == Vec3::zeros() {
                 first = every.state().force;
             }
@@ -362,7 +366,10 @@ mod tests {
         println!("change {change:e} N of {:e} N, held off by {off:e} N", first.norm());
         assert!(change > 0.005 * first.norm(), "the patch's move matters: {change:e} N");
         assert!(off < 0.13 * change, "{off:e} N against {change:e} N");
-        held.advance(dt, &liquid_patch(0.217e-9)).unwrap();
+        every.advance(dt, &liquid_patch(0.217e-9)).unwrap();
+        let mut patch = liquid_patch(0.217e-9);
+        patch.force = -every.state().force;
+        held.advance(dt, &patch).unwrap();
         assert_eq!(held.observables()["adhesion_integrals"], 2.0);
     }
 

@@ -100,6 +100,10 @@ pub struct Holding<'a> {
     pub partner_velocities: &'a [Vec3],
     /// The coupling step those moves are taken over, s.
     pub step_s: f64,
+    /// The adhesion force the partner reported applying, N: a held
+    /// integral ends once the two bodies' forces drift apart
+    /// ([`HeldAdhesion::balanced`]).
+    pub partner_force: Vec3,
 }
 
 impl Adhesion {
@@ -339,9 +343,11 @@ impl Substrate {
                 let partner = PreparedPartner::new(law, &Partner::Mesh { positions, faces })?;
                 let x = e.positions();
                 let quads = &e.interface().quads;
-                let kept = holding
-                    .as_ref()
-                    .and_then(|h| h.held?.loads(x, quads, &partner, positions, h.distance_m));
+                let kept = holding.as_ref().and_then(|h| {
+                    let held = h.held?;
+                    held.loads(x, quads, &partner, positions, h.distance_m)
+                        .filter(|l| held.balanced(l, h.partner_force))
+                });
                 let integral = kept.is_none();
                 let points_afresh = kept.as_ref().map_or(0, |h| h.afresh);
                 let loads = match kept {
@@ -352,7 +358,7 @@ impl Substrate {
                     (Some(h), true) => {
                         let partner_vt = (h.partner_velocities, h.partner_tractions, faces);
                         HeldAdhesion::may_hold(&loads, e.velocities(), quads, partner_vt, h.step_s, h.distance_m)
-                            .then(|| HeldAdhesion::new(&loads, &partner, (positions, faces), h.partner_tractions))
+                            .then(|| HeldAdhesion::new(&loads, &partner, (positions, faces), h.partner_tractions, h.partner_force))
                     }
                     _ => None,
                 };

@@ -137,7 +137,10 @@ impl LinearWall {
 /// tests below). The loads are held until a point of the rule or a
 /// watched partner node (one the partner's own adhesion reached, or a
 /// corner of a face with such a node) has moved farther than the given
-/// distance: then the integral is taken again.
+/// distance, or until the sum of its force and the force the partner
+/// reports applying has drifted from that sum at the integral by
+/// [`HOLD_BALANCE_DRIFT`] of the integral's Σ|t| da
+/// ([`HeldAdhesion::balanced`]): then the integral is taken again.
 ///
 /// Against a meshed partner the gap is not searched for again: each point
 /// keeps the partner's closest point at the integral (its face's corners
@@ -187,7 +190,25 @@ pub struct HeldAdhesion {
     /// nodes watched ([`watched_nodes`]).
     partner: Vec<Vec3>,
     partner_watched: Vec<usize>,
+    /// The two bodies' adhesion forces summed at the integral, N (the
+    /// partner's as it reported it), and the integral's Σ|t| da, N: what
+    /// [`Self::balanced`] measures the drift against.
+    balance: Vec3,
+    scale: f64,
 }
+
+/// How far the sum of the two bodies' adhesion forces may drift from its
+/// value at the integral while the integral is held, relative to the
+/// integral's Σ|t| da ([`HeldAdhesion::balanced`]). With the integral every
+/// step the forces balance to about 5e-3 of the larger side's Σ|t| da on
+/// the spreading runs, and the wetting work asks for 1e-2; the copper's
+/// Σ|t| da is about half the liquid's there, so a drift within this adds
+/// at most about 2.5e-3 to that balance. On the relayed spreading run to
+/// 300 ps it takes 11 % more integrals on the copper than the distance
+/// alone and keeps the balance after the rezone at 291 ps at 2.4e-3, as
+/// with the integral every step, where the distance alone let it reach
+/// 9.4e-3 (README, *Holding the adhesion integral*).
+pub const HOLD_BALANCE_DRIFT: f64 = 5e-3;
 
 /// How a held point's gap is followed ([`HeldAdhesion`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -210,12 +231,14 @@ impl HeldAdhesion {
     /// Holds the integral `loads` just taken against `partner`, whose
     /// interface nodes are at `partner_x` (m), its faces `partner_faces`
     /// (those `partner` was prepared with; empty for a rigid partner), with
-    /// reported tractions `partner_t` (Pa).
+    /// reported tractions `partner_t` (Pa) and the adhesion force it
+    /// reported applying, `partner_force` (N).
     pub fn new(
         loads: &TargetLoads,
         partner: &PreparedPartner,
         (partner_x, partner_faces): (&[Vec3], &[[u32; 4]]),
         partner_t: &[Vec3],
+        partner_force: Vec3,
     ) -> Self {
         let law = *partner.law();
         let floor = 0.5 * equilibrium_gap_truncated(&law);
@@ -261,7 +284,27 @@ impl HeldAdhesion {
             anchors,
             partner: partner_x.to_vec(),
             partner_watched: watched_nodes(partner_faces, partner_t),
+            balance: loads.force() + partner_force,
+            scale: loads.force_abs_n(),
         }
+    }
+
+    /// Whether the held loads `held` still balance the partner's reported
+    /// adhesion force `partner_force` (N) as the integral did: the sum of
+    /// the two forces has moved by at most [`HOLD_BALANCE_DRIFT`] of the
+    /// integral's Σ|t| da since then. The gap expansion is the plate law's;
+    /// where the partner is no plate within the cutoff (the wedge under a
+    /// contact line) its density changes otherwise, and the partner's own
+    /// integral shows it: on the relayed spreading run, in the ringing a
+    /// rezone of the liquid starts, the copper's held force drifted from
+    /// the integral at the same positions by 1.4e-2 of its Σ|t| da (2.9 %
+    /// of the force) within one hold, while no watched node had moved the
+    /// distance and the liquid's held force stayed within 3.4e-4 of its
+    /// own. The partner's force is the one it applied at its last step, a
+    /// step behind, so a fast change of the contact also ends a hold.
+    pub fn balanced(&self, held: &HeldLoads, partner_force: Vec3) -> bool {
+        let drift = held.loads.force() + partner_force - self.balance;
+        drift.norm() <= HOLD_BALANCE_DRIFT * self.scale
     }
 
     /// Whether an integral `loads` just taken on the body with node
@@ -517,7 +560,7 @@ mod tests {
         let prepare = |px: &[Vec3]| copper(&law, px, &pf);
         let partner = prepare(&px);
         let loads = partner.target_loads(&x, &faces).unwrap();
-        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()]);
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()], -loads.force());
         let d = 1e-12;
         let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
         let up: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * d).collect();
@@ -539,7 +582,7 @@ mod tests {
         assert!(held.loads(&x, &faces, &partner, &px[1..], 1.0).is_none());
         // A partner moved without a watched node: the points' gaps changed by
         // more than the distance allows, so each takes its density afresh.
-        let unwatched = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::zeros(); px.len()]);
+        let unwatched = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::zeros(); px.len()], -loads.force());
         let up2: Vec<Vec3> = px.iter().map(|p| p + Vec3::z() * 2.0 * d).collect();
         let moved2 = prepare(&up2);
         let afresh = unwatched.loads(&x, &faces, &moved2, &up2, 1.5 * d).expect("held, afresh");
@@ -603,6 +646,30 @@ mod tests {
         );
     }
 
+    /// The balance of a held integral: the patch of
+    /// `a_held_integral_follows_the_gap_of_either_body` moved 1 pm towards
+    /// the copper balances a copper that reports the reaction to the
+    /// integral there, not one that reports the reaction from before the
+    /// move (2.3 % of the force apart), and the drift allowed is
+    /// `HOLD_BALANCE_DRIFT` of the integral's Σ|t| da.
+    #[test]
+    fn a_held_integral_balances_while_the_partner_follows() {
+        let (law, _, (px, pf), (x, faces)) = patch_over_copper(1.1);
+        let partner = copper(&law, &px, &pf);
+        let loads = partner.target_loads(&x, &faces).unwrap();
+        let before = -loads.force();
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()], before);
+        let d = 1e-12;
+        let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
+        let h = held.loads(&down, &faces, &partner, &px, 1.01 * d).expect("held");
+        let exact = partner.target_loads(&down, &faces).unwrap();
+        assert!(held.balanced(&h, -exact.force()), "the partner followed");
+        assert!(!held.balanced(&h, before), "the partner as before the move");
+        let tolerance = HOLD_BALANCE_DRIFT * loads.force_abs_n();
+        let off = |k: f64| -h.loads.force() + Vec3::x() * k * tolerance;
+        assert!(held.balanced(&h, off(0.99)) && !held.balanced(&h, off(1.01)));
+    }
+
     /// A partner whose adhesion reached one node (the centre of the copper
     /// patch of `a_held_integral_follows_the_gap_of_either_body`) is
     /// watched at every corner of the four faces around it: a corner of
@@ -617,7 +684,7 @@ mod tests {
         let (centre, beside, far) = (5 + 11 * 5, 4 + 11 * 4, 0);
         let mut pt = vec![Vec3::zeros(); px.len()];
         pt[centre] = Vec3::z();
-        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &pt);
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &pt, -loads.force());
         let d = 1e-12;
         let moved = |n: usize| {
             let mut y = px.clone();
@@ -655,7 +722,7 @@ mod tests {
         let (law, a0, (px, pf), (x, faces)) = patch_over_copper(0.4);
         let partner = copper(&law, &px, &pf);
         let loads = partner.target_loads(&x, &faces).unwrap();
-        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()]);
+        let held = HeldAdhesion::new(&loads, &partner, (&px, &pf), &vec![Vec3::z(); px.len()], -loads.force());
         let d = 1e-13;
         let down: Vec<Vec3> = x.iter().map(|p| p - Vec3::z() * d).collect();
         let h = held.loads(&down, &faces, &partner, &px, 2.0 * d).expect("held");
