@@ -1,5 +1,6 @@
 //! The real solvers over iceoryx2 (three processes) and in one process give
-//! bitwise identical interface data, for an elastic and a rigid substrate;
+//! bitwise identical interface data, for an elastic and a rigid substrate
+//! (the elastic one also with the adhesion integral held);
 //! `replay drive` reproduces the liquid of a recording bitwise.
 
 use std::path::Path;
@@ -50,6 +51,42 @@ fn elastic_substrate_ipc_equals_in_process_and_replays() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("50 steps reproduced bitwise"));
 }
 
+/// The last recorded observables of the in-process run in `d`, by column.
+fn last_observables(d: &Path) -> impl Fn(&str) -> f64 {
+    let obs = std::fs::read_to_string(d.join("mem/observables.csv")).unwrap();
+    let mut lines = obs.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let last: Vec<String> = lines.last().unwrap().split(',').map(String::from).collect();
+    move |k: &str| -> f64 {
+        last[head.iter().position(|h| h == k).unwrap_or_else(|| panic!("{k} missing"))]
+            .parse()
+            .unwrap()
+    }
+}
+
+/// The spreading scene with the adhesion integral held
+/// (`refresh_gap_fraction = 0.1`): each side reads the partner's reported
+/// force to end a hold (`HeldAdhesion::balanced`), and over IPC that force
+/// crosses the wire, so the held steps too must be the same bits. Both
+/// sides hold some of the steps (45 liquid and 66 copper integrals in the
+/// 100 steps, measured), and the copper takes some points afresh.
+#[test]
+fn held_adhesion_ipc_equals_in_process() {
+    let text = std::fs::read_to_string(repo().join("scenes/droplet-spreading.toml")).unwrap();
+    assert!(text.contains("cutoff_m = 1.5e-9\n"));
+    let held = text.replace("cutoff_m = 1.5e-9\n", "cutoff_m = 1.5e-9\nrefresh_gap_fraction = 0.1\n");
+    let d = scratch("eq-held-scene");
+    let scene = d.join("held-spreading.toml");
+    std::fs::write(&scene, held).unwrap();
+    let d = equivalent(scene.to_str().unwrap(), "eq-held");
+    let get = last_observables(&d);
+    for side in ["liquid", "solid"] {
+        let n = get(&format!("{side}.adhesion_integrals"));
+        assert!(n > 0.0 && n < 90.0, "{side}: {n} integrals in {STEPS} steps");
+    }
+    assert!(get("solid.adhesion_points_afresh") > 0.0);
+}
+
 #[test]
 fn rigid_plate_ipc_equals_in_process() {
     equivalent("scenes/coupling-rigid-plate.toml", "eq-plate");
@@ -70,16 +107,8 @@ fn probe_tip_ipc_equals_in_process() {
     let d = equivalent(scene.to_str().unwrap(), "eq-tip");
     // Both bodies act: the sphere's share of the solid's reaction and the
     // probe force are not zero in the last recorded observables.
-    let obs = std::fs::read_to_string(d.join("mem/observables.csv")).unwrap();
-    let mut lines = obs.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let last: Vec<&str> = lines.last().unwrap().split(',').collect();
-    let get = |k: &str| -> f64 {
-        last[head.iter().position(|h| *h == k).unwrap_or_else(|| panic!("{k} missing"))]
-            .parse()
-            .unwrap()
-    };
-    assert!(get("solid.sphere_adhesion_force_z_n").abs() > 1e-10, "{obs}");
+    let get = last_observables(&d);
+    assert!(get("solid.sphere_adhesion_force_z_n").abs() > 1e-10);
     assert!(get("solid.support_adhesion_force_z_n").abs() > 1e-10);
     assert!(get("liquid.probe_force_z_n").abs() > 1e-10);
     assert!(get("liquid.sphere_wetted_area_m2") > 1e-18);
