@@ -862,9 +862,7 @@ impl Participant for LiquidParticipant {
         }
         self.held_partner_force = partner.force;
         let held = match (&self.held, holdable) {
-            (Some(h), true) => h
-                .loads(x, faces, &prepared[0], &partner.positions, self.refresh_m)
-                .filter(|l| h.balanced(l, partner.force)),
+            (Some(h), true) => h.balanced_loads(x, faces, (&prepared[0], &partner.positions, partner.force), self.refresh_m),
             _ => None,
         };
         if !prepared.is_empty() {
@@ -992,9 +990,7 @@ impl Participant for LiquidParticipant {
         // next step would apply while they hold), not an integral that
         // holding saves.
         let held_now = match (&self.held, &self.partners[..]) {
-            (Some(h), [p]) => h
-                .loads(x, faces, p, &self.held_partner_x, self.refresh_m)
-                .filter(|l| h.balanced(l, self.held_partner_force)),
+            (Some(h), [p]) => h.balanced_loads(x, faces, (p, &self.held_partner_x, self.held_partner_force), self.refresh_m),
             _ => None,
         };
         let per_partner: Option<Vec<(Vec<SurfacePoint>, Vec3, f64)>> = match held_now {

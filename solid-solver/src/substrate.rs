@@ -344,9 +344,8 @@ impl Substrate {
                 let x = e.positions();
                 let quads = &e.interface().quads;
                 let kept = holding.as_ref().and_then(|h| {
-                    let held = h.held?;
-                    held.loads(x, quads, &partner, positions, h.distance_m)
-                        .filter(|l| held.balanced(l, h.partner_force))
+                    h.held?
+                        .balanced_loads(x, quads, (&partner, positions, h.partner_force), h.distance_m)
                 });
                 let integral = kept.is_none();
                 let points_afresh = kept.as_ref().map_or(0, |h| h.afresh);

@@ -307,6 +307,20 @@ impl HeldAdhesion {
         drift.norm() <= HOLD_BALANCE_DRIFT * self.scale
     }
 
+    /// The held loads a participant applies: [`Self::loads`] while they
+    /// also stay [`Self::balanced`] against the partner's reported
+    /// adhesion force `partner_force` (N); `None`: take the integral again.
+    pub fn balanced_loads<F: FaceNodes>(
+        &self,
+        x: &[Vec3],
+        faces: &[F],
+        (partner, partner_x, partner_force): (&PreparedPartner, &[Vec3], Vec3),
+        distance_m: f64,
+    ) -> Option<HeldLoads> {
+        self.loads(x, faces, partner, partner_x, distance_m)
+            .filter(|l| self.balanced(l, partner_force))
+    }
+
     /// Whether an integral `loads` just taken on the body with node
     /// velocities `v` (m/s) and `faces`, against a partner with node
     /// velocities `partner_v` (m/s), reported tractions `partner_t` (Pa)
