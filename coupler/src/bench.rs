@@ -109,6 +109,14 @@ pub struct BenchArgs {
     /// `--quick`: 50 and 120 degrees to 2 ps.
     #[arg(long, conflicts_with_all = ["scaling", "stability", "substrates", "meshes"])]
     pub angles: bool,
+    /// With `--angles`: the 1 ns scene (`droplet-spreading-1ns.toml`:
+    /// rezoned, relayed, adhesion held) at the three angles to 1 ns, the
+    /// three runs at once, every 10th step recorded, a VTK frame every
+    /// 50 ps (angles-1ns.csv, angles-1ns.md and four plots; about 45
+    /// minutes on two cores at `--threads 1`). `--quick`: 50 and 120
+    /// degrees to 2 ps.
+    #[arg(long, requires = "angles")]
+    pub long: bool,
     /// Directory holding the scene files.
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,

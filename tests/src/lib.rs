@@ -330,14 +330,19 @@ pub struct QuickBench {
     pub md: String,
     /// The CSV file (`<stem>.csv`).
     pub csv: CsvTable,
+    /// The output directory (the runs are under `runs/`).
+    pub dir: PathBuf,
 }
 
 /// Runs `coupler bench <mode> --quick` into a scratch directory and checks
 /// what every study writes: the exit status, `<stem>.md` without a NaN or
 /// an infinity (printed), `<stem>.csv` well formed, and each of `pngs` a PNG.
 pub fn quick_bench(mode: &str, stem: &str, pngs: &[&str]) -> QuickBench {
-    let d = scratch(&format!("bench{}", mode.replace("--", "-")));
-    let o = coupler(&["bench", mode, "--quick", "--out", d.to_str().unwrap()]);
+    let d = scratch(&format!("bench{}", mode.replace("--", "-").replace(' ', "")));
+    let mut args = vec!["bench"];
+    args.extend(mode.split_whitespace());
+    args.extend(["--quick", "--out", d.to_str().unwrap()]);
+    let o = coupler(&args);
     assert!(
         o.status.success(),
         "coupler bench {mode} --quick failed:\n{}",
@@ -353,5 +358,5 @@ pub fn quick_bench(mode: &str, stem: &str, pngs: &[&str]) -> QuickBench {
         let bytes = std::fs::read(d.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
         assert!(bytes.starts_with(b"\x89PNG"), "{png} is a PNG");
     }
-    QuickBench { md, csv }
+    QuickBench { md, csv, dir: d }
 }

@@ -10,13 +10,20 @@
 //!   120 degree one, and the wetted areas separate soon after contact
 //!   (measured: 0.26 ps; 7.48 against 5.49 nm² at 2 ps).
 //!
+//! * The 1 ns angles (`--angles --long --quick`, 50 and 120 degrees to
+//!   2 ps on `droplet-spreading-1ns.toml`, the runs at once, about 6 s):
+//!   the files are written, each run's scene is the 1 ns scene at its
+//!   angle, it holds its adhesion integral on some steps (measured at 2 ps:
+//!   21 liquid integrals in 39 steps at 50 degrees), and 50 degrees wets
+//!   more than 120 (7.48 against 5.49 nm²).
+//!
 //!   cargo test -p tests --test bench_curves -- --nocapture
 
 use tests::*;
 
 #[test]
 fn quick_mesh_comparison_writes_the_curves_of_both_meshes_against_the_finer() {
-    let QuickBench { md, csv: table } = quick_bench("--meshes", "meshes", &["meshes-radius.png", "meshes-tilt.png"]);
+    let QuickBench { md, csv: table, .. } = quick_bench("--meshes", "meshes", &["meshes-radius.png", "meshes-tilt.png"]);
     let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
     assert_eq!(rows.len(), 2, "{:?}", rows);
     let (coarse, fine) = (&rows[0], &rows[1]);
@@ -37,7 +44,7 @@ fn quick_mesh_comparison_writes_the_curves_of_both_meshes_against_the_finer() {
 
 #[test]
 fn quick_angles_wet_less_as_the_target_angle_grows() {
-    let QuickBench { md, csv: table } = quick_bench("--angles", "angles", &["angles-radius.png", "angles-area.png", "angles-tilt.png"]);
+    let QuickBench { md, csv: table, .. } = quick_bench("--angles", "angles", &["angles-radius.png", "angles-area.png", "angles-tilt.png"]);
     let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
     assert_eq!(rows.len(), 2, "{:?}", rows);
     let (wetting, repelled) = (&rows[0], &rows[1]);
@@ -51,4 +58,52 @@ fn quick_angles_wet_less_as_the_target_angle_grows() {
     assert!(split > 0.0 && split < 1e-12, "the areas separate at {split:e} s");
     assert_eq!(wetting[col("wetted_area_separation_s")], repelled[col("wetted_area_separation_s")]);
     assert!(md.contains("differ by more than 5 % from"), "{md}");
+}
+
+#[test]
+fn quick_long_angles_run_the_1ns_scene_at_each_angle_at_once() {
+    let pngs = [
+        "angles-1ns-radius.png",
+        "angles-1ns-area.png",
+        "angles-1ns-tilt.png",
+        "angles-1ns-angle.png",
+    ];
+    let QuickBench { md, csv: table, dir } = quick_bench("--angles --long", "angles-1ns", &pngs);
+    let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
+    assert_eq!(rows.len(), 2, "{:?}", rows);
+    for (k, (r, angle)) in rows.iter().zip(["5e1", "1.2e2"]).enumerate() {
+        assert_eq!(r[col("status")], "ok", "{r:?}");
+        // The run's scene is the 1 ns scene (its rezone, relay and hold
+        // keys) at this angle.
+        let scene = std::fs::read_to_string(dir.join(format!("runs/angles-1ns-{k}.toml"))).unwrap();
+        for key in [
+            "refresh_gap_fraction = 0.1",
+            "rezone_contact_line = \"relay\"",
+            &format!("target_contact_angle_deg = {angle}"),
+        ] {
+            assert!(scene.contains(key), "runs/angles-1ns-{k}.toml lacks `{key}`");
+        }
+        // Every 10th step recorded, and the integral held on some steps.
+        let obs = CsvTable::parse(
+            "observables.csv",
+            &std::fs::read_to_string(dir.join(format!("runs/angles-1ns-{k}/observables.csv"))).unwrap(),
+        );
+        let recorded: Vec<f64> = obs.rows.iter().map(|r| obs.num(r, "step")).collect();
+        let (last, before) = recorded.split_last().expect("observables");
+        assert!(
+            before.iter().enumerate().all(|(i, s)| *s == 10.0 * i as f64),
+            "recorded steps {recorded:?}"
+        );
+        assert_eq!(*last, f(r, "steps"), "the last step is recorded");
+        let integrals = obs.num(obs.rows.last().unwrap(), "liquid.adhesion_integrals");
+        assert!(
+            integrals > 0.0 && integrals < f(r, "steps"),
+            "{integrals} liquid integrals in {} steps",
+            f(r, "steps")
+        );
+        assert!(f(r, "contact_angle_deg") > 0.0, "{r:?}");
+    }
+    let (a, b) = (f(&rows[0], "wetted_area_m2"), f(&rows[1], "wetted_area_m2"));
+    assert!(a > 1.2 * b, "50 degrees wets {a:e} m^2, 120 degrees {b:e} m^2");
+    assert!(md.contains("the runs at once"), "{md}");
 }

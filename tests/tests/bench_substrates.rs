@@ -13,7 +13,7 @@ use tests::*;
 
 #[test]
 fn quick_substrate_study_finds_the_ridge_at_the_contact_line_growing_as_the_solid_softens() {
-    let QuickBench { md, csv: table } = quick_bench("--substrates", "substrates", &["ridge.png"]);
+    let QuickBench { md, csv: table, .. } = quick_bench("--substrates", "substrates", &["ridge.png"]);
     let (col, f, rows) = (|n: &str| table.col(n), |r: &[String], n: &str| table.num(r, n), &table.rows);
     assert_eq!(rows.len(), 2, "copper and the soft solid: {rows:?}");
     for r in rows {

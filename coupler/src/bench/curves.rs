@@ -35,6 +35,13 @@ const MESHES_END_TIME_S: f64 = 2.0e-11;
 /// End time of the angles, s (`--quick`: 2 ps, 50 and 120 degrees).
 const ANGLES_END_TIME_S: f64 = 3.0e-11;
 const QUICK_END_TIME_S: f64 = 3.0e-12;
+/// End time of `--angles --long` (the seed's), s (`--quick`: 2 ps, 50 and 120 degrees).
+const LONG_ANGLES_END_TIME_S: f64 = 1.0e-9;
+/// `--angles --long` records every this many coupling steps (the 1 ns
+/// scene's own interval: some 2000 rows a run).
+const LONG_RECORD_EVERY: u64 = 10;
+/// `--angles --long` writes a VTK frame of each drop every this long, s.
+const LONG_FRAME_EVERY_S: f64 = 5.0e-11;
 const QUICK_ANGLES_END_TIME_S: f64 = 2.0e-12;
 
 /// The curves are compared from this time on, s (the first ring of faces
@@ -62,51 +69,105 @@ struct Run {
     wetted_area_m2: f64,
     apex_height_m: f64,
     tilt_angle_deg: f64,
+    /// The fitted cap's angle at the end, degrees.
+    contact_angle_deg: f64,
     data: Option<RunData>,
 }
 
-/// Runs each (label, scene text) to `end_s` as `<prefix>-<k>` (VTK frames
-/// off: the study needs the series only).
-fn run_variants(runner: &Runner, prefix: &str, variants: &[(String, String)], end_s: f64) -> anyhow::Result<Vec<Run>> {
-    let mut runs = Vec::new();
-    for (k, (label, text)) in variants.iter().enumerate() {
-        let tag = format!("{prefix}-{k}");
-        let scene = runner.runs.join(format!("{tag}.toml"));
-        std::fs::write(&scene, text.replace("vtk = true", "vtk = false")).with_context(|| format!("writing {}", scene.display()))?;
-        eprintln!("bench --{prefix}: {label}: to {end_s:.3e} s");
-        let mut run = Run {
-            label: label.clone(),
-            status: "ok",
-            detail: String::new(),
-            steps: 0,
-            wall_s: 0.0,
-            contact_radius_m: f64::NAN,
-            wetted_area_m2: f64::NAN,
-            apex_height_m: f64::NAN,
-            tilt_angle_deg: f64::NAN,
-            data: None,
-        };
-        match runner.run(&scene, &tag, Scheme::SerialExplicit, TimeStep::Auto, end_s, 1, None) {
-            Outcome::Done(d) => {
-                run.steps = d.steps;
-                run.wall_s = d.wall_s;
-                let last = |n: &str| d.column(n).map(|c| c.last().copied().unwrap_or(f64::NAN));
-                run.contact_radius_m = last("liquid.contact_radius_m")?;
-                run.wetted_area_m2 = last("liquid.wetted_area_m2")?;
-                run.apex_height_m = last("liquid.apex_height_m")?;
-                run.tilt_angle_deg = last("liquid.tilt_angle_deg")?;
-                run.data = Some(d);
-            }
-            Outcome::Unstable(m) => (run.status, run.detail) = ("unstable", m),
-            Outcome::Failed(m) => (run.status, run.detail) = ("failed", m),
-        }
-        eprintln!(
-            "bench --{prefix}: {label}: {} in {:.1} s, contact radius {:.4e} m {}",
-            run.status, run.wall_s, run.contact_radius_m, run.detail
-        );
-        runs.push(run);
+/// How the variants of a study run.
+struct Study<'a> {
+    /// Name of the study: the runs are `<prefix>-<k>` under `runs/`.
+    prefix: &'a str,
+    /// End time of every variant, s.
+    end_s: f64,
+    /// Observables every this many coupling steps (1: every step).
+    record_every: u64,
+    /// Whether the scenes' VTK frames are kept (every `output.every_s`).
+    vtk: bool,
+    /// Whether the variants run at once, each on `--threads` solver
+    /// threads (the half-hour runs of the 1 ns angles), or one after another.
+    concurrent: bool,
+}
+
+/// Runs each (label, scene text) as the study says.
+fn run_variants(runner: &Runner, study: &Study, variants: &[(String, String)]) -> anyhow::Result<Vec<Run>> {
+    if study.concurrent {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = variants
+                .iter()
+                .enumerate()
+                .map(|(k, (label, text))| s.spawn(move || run_variant(runner, study, k, label, text)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .map_err(|_| anyhow::anyhow!("a run of bench --{} panicked", study.prefix))?
+                })
+                .collect()
+        })
+    } else {
+        variants
+            .iter()
+            .enumerate()
+            .map(|(k, (label, text))| run_variant(runner, study, k, label, text))
+            .collect()
     }
-    Ok(runs)
+}
+
+/// Runs one variant as `<prefix>-<k>` and reads its final values.
+fn run_variant(runner: &Runner, study: &Study, k: usize, label: &str, text: &str) -> anyhow::Result<Run> {
+    let (prefix, end_s) = (study.prefix, study.end_s);
+    let tag = format!("{prefix}-{k}");
+    let scene = runner.runs.join(format!("{tag}.toml"));
+    let text = if study.vtk {
+        text.to_string()
+    } else {
+        text.replace("vtk = true", "vtk = false")
+    };
+    std::fs::write(&scene, text).with_context(|| format!("writing {}", scene.display()))?;
+    eprintln!("bench --{prefix}: {label}: to {end_s:.3e} s");
+    let mut run = Run {
+        label: label.to_string(),
+        status: "ok",
+        detail: String::new(),
+        steps: 0,
+        wall_s: 0.0,
+        contact_radius_m: f64::NAN,
+        wetted_area_m2: f64::NAN,
+        apex_height_m: f64::NAN,
+        tilt_angle_deg: f64::NAN,
+        contact_angle_deg: f64::NAN,
+        data: None,
+    };
+    match runner.run(
+        &scene,
+        &tag,
+        Scheme::SerialExplicit,
+        TimeStep::Auto,
+        end_s,
+        study.record_every,
+        None,
+    ) {
+        Outcome::Done(d) => {
+            run.steps = d.steps;
+            run.wall_s = d.wall_s;
+            let last = |n: &str| d.column(n).map(|c| c.last().copied().unwrap_or(f64::NAN));
+            run.contact_radius_m = last("liquid.contact_radius_m")?;
+            run.wetted_area_m2 = last("liquid.wetted_area_m2")?;
+            run.apex_height_m = last("liquid.apex_height_m")?;
+            run.tilt_angle_deg = last("liquid.tilt_angle_deg")?;
+            run.contact_angle_deg = last("liquid.contact_angle_deg")?;
+            run.data = Some(d);
+        }
+        Outcome::Unstable(m) => (run.status, run.detail) = ("unstable", m),
+        Outcome::Failed(m) => (run.status, run.detail) = ("failed", m),
+    }
+    eprintln!(
+        "bench --{prefix}: {label}: {} in {:.1} s, contact radius {:.4e} m {}",
+        run.status, run.wall_s, run.contact_radius_m, run.detail
+    );
+    Ok(run)
 }
 
 /// The final values' cells of a markdown row: status, steps, wall, contact
@@ -242,7 +303,14 @@ pub(super) fn meshes(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
         let text = std::fs::read_to_string(&src).with_context(|| format!("reading {}", src.display()))?;
         variants.push((format!("mesh {mesh}"), text));
     }
-    let runs = run_variants(runner, "meshes", &variants, end)?;
+    let study = Study {
+        prefix: "meshes",
+        end_s: end,
+        record_every: 1,
+        vtk: false,
+        concurrent: false,
+    };
+    let runs = run_variants(runner, &study, &variants)?;
     // (largest, median) relative differences from the finest mesh that finished.
     let mut diffs = vec![[[f64::NAN; 2]; 3]; runs.len()];
     let finest = runs.iter().rposition(|r| r.data.is_some());
@@ -335,26 +403,48 @@ pub(super) fn meshes(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `coupler bench --angles`: runs the three target angles and writes their files.
+/// `coupler bench --angles`: runs the three target angles and writes their
+/// files; with `--long`, on the 1 ns scene ([`long_angles_scene`]) to 1 ns.
 pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
-    let (end, angles): (f64, &[f64]) = if args.quick {
-        (QUICK_ANGLES_END_TIME_S, &[ANGLES[0], ANGLES[2]])
-    } else {
-        (ANGLES_END_TIME_S, &ANGLES)
+    let (end, angles): (f64, &[f64]) = match (args.long, args.quick) {
+        (false, true) => (QUICK_ANGLES_END_TIME_S, &[ANGLES[0], ANGLES[2]]),
+        (false, false) => (ANGLES_END_TIME_S, &ANGLES),
+        (true, true) => (QUICK_ANGLES_END_TIME_S, &[ANGLES[0], ANGLES[2]]),
+        (true, false) => (LONG_ANGLES_END_TIME_S, &ANGLES),
     };
+    let study = if args.long {
+        Study {
+            prefix: "angles-1ns",
+            end_s: end,
+            record_every: LONG_RECORD_EVERY,
+            vtk: !args.quick,
+            concurrent: true,
+        }
+    } else {
+        Study {
+            prefix: "angles",
+            end_s: end,
+            record_every: 1,
+            vtk: false,
+            concurrent: false,
+        }
+    };
+    let stem = study.prefix;
     let started = std::time::Instant::now();
-    let src = args.scenes.join("droplet-spreading.toml");
-    let text = std::fs::read_to_string(&src).with_context(|| format!("reading {}", src.display()))?;
     let variants = angles
         .iter()
         .map(|&a| {
-            Ok((
-                format!("{a} deg"),
-                with_table_keys(&text, "capillarity", &[("target_contact_angle_deg", a)])?,
-            ))
+            let text = if args.long {
+                long_angles_scene(&args.scenes, a, end)?
+            } else {
+                let src = args.scenes.join("droplet-spreading.toml");
+                let text = std::fs::read_to_string(&src).with_context(|| format!("reading {}", src.display()))?;
+                with_table_keys(&text, "capillarity", &[("target_contact_angle_deg", a)])?
+            };
+            Ok((format!("{a} deg"), text))
         })
         .collect::<anyhow::Result<Vec<(String, String)>>>()?;
-    let runs = run_variants(runner, "angles", &variants, end)?;
+    let runs = run_variants(runner, &study, &variants)?;
     // The most and the least wetting angle that finished.
     let done: Vec<&Run> = runs.iter().filter(|r| r.data.is_some()).collect();
     let separation = |column: &str| -> anyhow::Result<Option<f64>> {
@@ -369,12 +459,20 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     let (area_split, radius_split) = (separation("liquid.wetted_area_m2")?, separation("liquid.contact_radius_m")?);
     let ps = |t: Option<f64>| t.map_or("not within the run".to_string(), |t| format!("{:.2} ps", t * 1e12));
     // The separation times (of the most and least wetting angles) on every row.
-    let mut csv = format!("target_angle_deg,end_time_s,{FINAL_COLUMNS},wetted_area_separation_s,contact_radius_separation_s,detail\n");
+    let mut csv = format!(
+        "target_angle_deg,end_time_s,{FINAL_COLUMNS},contact_angle_deg,wetted_area_separation_s,contact_radius_separation_s,detail\n"
+    );
     let split = |t: Option<f64>| t.map_or(String::new(), |t| format!("{t:e}"));
     let mut md = format!(
-        "The default spreading drop at target angles {} ({:.0} s in all), each to {:.1} ps at its automatic step. The wetted areas of {} and {} differ by more than {:.0} % from {}, the contact radii from {}.\n\n",
+        "The {} at target angles {} ({:.0} s in all{}), each to {:.1} ps at its automatic step. The wetted areas of {} and {} differ by more than {:.0} % from {}, the contact radii from {}.\n\n",
+        if args.long {
+            "spreading drop of `droplet-spreading-1ns.toml` (rezoned, relayed, adhesion held)"
+        } else {
+            "default spreading drop"
+        },
         angles.iter().map(|a| format!("{a}")).collect::<Vec<_>>().join(", "),
         started.elapsed().as_secs_f64(),
+        if study.concurrent { ", the runs at once" } else { "" },
         end * 1e12,
         done.first().map_or("-", |r| r.label.as_str()),
         done.last().map_or("-", |r| r.label.as_str()),
@@ -382,25 +480,31 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
         ps(area_split),
         ps(radius_split)
     );
-    md.push_str("| target angle | status | steps | wall (s) | contact radius (nm) | wetted area (nm²) | apex (nm) | tilt (deg) |\n");
-    md.push_str("|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| target angle | status | steps | wall (s) | contact radius (nm) | wetted area (nm²) | apex (nm) | tilt (deg) | contact angle (deg) |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|\n");
     for (a, r) in angles.iter().zip(&runs) {
         let _ = writeln!(
             csv,
-            "{a},{end:e},{},{},{},{}",
+            "{a},{end:e},{},{},{},{},{}",
             final_csv(r),
+            num(r.contact_angle_deg),
             split(area_split),
             split(radius_split),
             cell(&r.detail)
         );
-        let _ = writeln!(md, "| {a} | {} |", final_cells(r));
+        let angle = if r.contact_angle_deg.is_finite() {
+            format!("{:.2}", r.contact_angle_deg)
+        } else {
+            "-".into()
+        };
+        let _ = writeln!(md, "| {a} | {} | {angle} |", final_cells(r));
     }
     let out = &args.out;
-    std::fs::write(out.join("angles.csv"), csv).context("writing angles.csv")?;
-    std::fs::write(out.join("angles.md"), md).context("writing angles.md")?;
+    std::fs::write(out.join(format!("{stem}.csv")), csv).with_context(|| format!("writing {stem}.csv"))?;
+    std::fs::write(out.join(format!("{stem}.md")), md).with_context(|| format!("writing {stem}.md"))?;
     plot_curves(
         out,
-        "angles-radius.png",
+        &format!("{stem}-radius.png"),
         &runs,
         "liquid.contact_radius_m",
         "contact radius against time, three target angles",
@@ -409,7 +513,7 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     plot_curves(
         out,
-        "angles-area.png",
+        &format!("{stem}-area.png"),
         &runs,
         "liquid.wetted_area_m2",
         "wetted area against time, three target angles",
@@ -418,20 +522,40 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     )?;
     plot_curves(
         out,
-        "angles-tilt.png",
+        &format!("{stem}-tilt.png"),
         &runs,
         "liquid.tilt_angle_deg",
         "tilt of the contact-line faces, three target angles",
         "tilt angle, deg",
         1.0,
     )?;
+    plot_curves(
+        out,
+        &format!("{stem}-angle.png"),
+        &runs,
+        "liquid.contact_angle_deg",
+        "contact angle (the fitted cap's) against time, three target angles",
+        "contact angle, deg",
+        1.0,
+    )?;
     println!(
-        "bench --angles: {} angles in {:.0} s; {}/angles.csv, angles.md, angles-radius.png, angles-area.png, angles-tilt.png",
+        "bench --angles: {} angles in {:.0} s; {}/{stem}.csv, {stem}.md, {stem}-radius.png, {stem}-area.png, {stem}-tilt.png, {stem}-angle.png",
         runs.len(),
         started.elapsed().as_secs_f64(),
         out.display()
     );
     Ok(())
+}
+
+/// The scene of one of the 1 ns angles: `droplet-spreading-1ns.toml` (the
+/// default drop with the rezone, the relay and the held integral that make
+/// a 1 ns run last and pay) at `angle_deg`, a VTK frame every
+/// [`LONG_FRAME_EVERY_S`] (or at the end, `end_s`, if sooner).
+fn long_angles_scene(scenes: &Path, angle_deg: f64, end_s: f64) -> anyhow::Result<String> {
+    let src = scenes.join("droplet-spreading-1ns.toml");
+    let text = std::fs::read_to_string(&src).with_context(|| format!("reading {}", src.display()))?;
+    let text = with_table_keys(&text, "capillarity", &[("target_contact_angle_deg", angle_deg)])?;
+    with_table_keys(&text, "output", &[("every_s", LONG_FRAME_EVERY_S.min(end_s))])
 }
 
 #[cfg(test)]
