@@ -880,24 +880,35 @@ impl PartnerMesh {
         let exact_base = smooth_base || d.abs() <= 2.0 * h.abs();
         let big_d = big_d2.sqrt();
         let pole = if smooth_base { big_d } else { d.abs() };
+        let closed = |a: f64, b: f64| {
+            let j = power_integrals(a, b, big_d2);
+            let hi2 = 1.0 / h2;
+            let (h2p, h4p, h6p, h8p, h10p) = (hi2, hi2 * hi2, hi2 * hi2 * hi2, hi2 * hi2 * hi2 * hi2, hi2 * hi2 * hi2 * hi2 * hi2);
+            let p5 = h2p * j[4] + h4p * j[3] + h6p * j[2] + h8p * j[1] + h10p * j[0];
+            let p2 = h2p * j[1] + h4p * j[0];
+            if smooth_base {
+                p5 / 90.0 - p2 / 6.0
+            } else {
+                let ad = d.abs();
+                let l = libm::atan2((b - a) * ad, d2 + a * b) / ad;
+                -(h10p * l - p5) / 90.0 + (h4p * l - p2) / 6.0 + self.g_rc * l
+            }
+        };
         let mut iq = span.outside_q;
+        if exact_base && span.n == 2 {
+            // Across the foot's projection: the two pieces (0, -lo) and
+            // (0, hi) are the one interval (lo, hi) of t, whose closed form
+            // has no cancellation either (its bracket terms add) and takes
+            // one arctangent instead of two.
+            let (lo, hi) = (-span.pieces[0].1, span.pieces[1].1);
+            return iq + closed(lo, hi);
+        }
         for &(a, b) in &span.pieces[..span.n] {
             // The recurrence for J_m cancels by (a / D)^2 per order on a
             // piece that starts far from the foot's projection: such pieces
             // (smooth there) go to the Gauss rule.
             iq += if exact_base && a <= 2.0 * big_d {
-                let j = power_integrals(a, b, big_d2);
-                let hi2 = 1.0 / h2;
-                let (h2p, h4p, h6p, h8p, h10p) = (hi2, hi2 * hi2, hi2 * hi2 * hi2, hi2 * hi2 * hi2 * hi2, hi2 * hi2 * hi2 * hi2 * hi2);
-                let p5 = h2p * j[4] + h4p * j[3] + h6p * j[2] + h8p * j[1] + h10p * j[0];
-                let p2 = h2p * j[1] + h4p * j[0];
-                if smooth_base {
-                    p5 / 90.0 - p2 / 6.0
-                } else {
-                    let ad = d.abs();
-                    let l = libm::atan2((b - a) * ad, d2 + a * b) / ad;
-                    -(h10p * l - p5) / 90.0 + (h4p * l - p2) / 6.0 + self.g_rc * l
-                }
+                closed(a, b)
             } else {
                 self.graded(a, b, pole, d2, h2, g_h, smooth_base, true).1
             };
@@ -1051,7 +1062,8 @@ struct EdgeSpan {
     n: usize,
 }
 
-/// J_m = \int_a^b (t^2 + D^2)^-m dt for m = 1..=5 (0 <= a <= b, `dd` = D^2 > 0):
+/// J_m = \int_a^b (t^2 + D^2)^-m dt for m = 1..=5 (a <= b with 0 <= a, or
+/// a < 0 < b, where the bracket's two terms add; `dd` = D^2 > 0):
 /// J_1 = (atan(b / D) - atan(a / D)) / D, taken as one arctangent (the
 /// `libm` crate's, faster than the C library's, which took a quarter of
 /// a spreading run's time), and
