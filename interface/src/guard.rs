@@ -26,6 +26,13 @@ pub enum Cause {
         /// What was measured, e.g. "smallest corner scaled Jacobian -0.05".
         measure: String,
     },
+    /// The stable step collapsed: an element is being crushed (a folded
+    /// mesh), and covering a coupling step would take ever more substeps,
+    /// so the run would never end.
+    StepCollapsed {
+        /// What was measured, e.g. "substep 8.7e-17 s against 2.5e-14 s at the start".
+        measure: String,
+    },
     /// The kinetic energy exceeded the energy available to the body.
     RunawayEnergy {
         /// Kinetic energy, J.
@@ -48,6 +55,7 @@ impl fmt::Display for Cause {
             Cause::NonFinite { what } => write!(f, "non-finite {what}"),
             Cause::Inverted { measure } => write!(f, "inverted element ({measure})"),
             Cause::Folded { measure } => write!(f, "folded element ({measure})"),
+            Cause::StepCollapsed { measure } => write!(f, "collapsed stable step ({measure})"),
             Cause::RunawayEnergy { kinetic_j, available_j } => {
                 write!(
                     f,
@@ -132,6 +140,16 @@ impl std::error::Error for Instability {}
 /// steps of 10 and 20 fs ran through, and 0.02 gives 19 fs at 200 m/s.
 /// (This is the step itself: the default safety factor is 1.)
 pub const APPROACH_GAP_FRACTION: f64 = 0.02;
+
+/// A participant that subcycles stops once its stable substep falls below
+/// this fraction of its stable step at the start: an element is being
+/// crushed, and the substeps per coupling step would grow without end (a
+/// 120 degree drop whose mesh had folded went from 13 fs to 0.09 fs
+/// substeps within 20 coupling steps, its steps from 0.5 s to minutes,
+/// before this guard). The thinnest cells of this project's long runs keep
+/// 1/40 of the start or more (0.68 fs against 25 fs on the 1 ns spreading
+/// drop): 1/1000 stops only a collapse.
+pub const COLLAPSED_STEP_FRACTION: f64 = 1e-3;
 
 /// Substeps a participant takes to cover a coupling step `dt` when its own
 /// stable step is `stable` (both s): the fewest equal substeps no longer than

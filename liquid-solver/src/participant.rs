@@ -85,6 +85,8 @@ use interface::adhesion::{
 };
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
+#[cfg(test)]
+use interface::guard::COLLAPSED_STEP_FRACTION;
 use interface::participant::{Participant, ParticipantError};
 use interface::scene::{Bodies, LiquidBody, LiquidPlan, Plan, RezoneContactLine, SceneError, SubstratePlan};
 use std::sync::Arc;
@@ -625,7 +627,9 @@ impl LiquidParticipant {
         if let (SolidShape::Sphere { .. }, Some(sphere), Some(switch)) = (self.solid, self.loads.first(), &self.switch) {
             self.sphere_impulse += (sphere.force() + self.sphere_wetting_force(partners, switch)) * dt;
         }
-        let n = substeps(dt, 1.0 / (self.bulk_dt_s.powi(-2) + model.stable_dt_s.powi(-2)).sqrt());
+        let stable = 1.0 / (self.bulk_dt_s.powi(-2) + model.stable_dt_s.powi(-2)).sqrt();
+        self.solver.check_step_collapse(stable)?;
+        let n = substeps(dt, stable);
         self.substep_dt_s = dt / n as f64;
         self.solver.set_dt(self.substep_dt_s);
         for _ in 0..n {
@@ -1066,5 +1070,83 @@ impl Participant for LiquidParticipant {
         } else {
             rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// A 3 nm drop (cube-sphere (4, 2)) 0.25 nm above a rigid plate.
+    const SCENE: &str = r#"
+name = "drop-above-plate"
+[liquid]
+shape = "sphere"
+radius_m = 3.0e-9
+center_m = [0.0, 0.0, 3.32e-9]
+divisions = [4, 2]
+density_kg_per_m3 = 1000.0
+viscosity_pa_s = 0.6e-3
+bulk_modulus_pa = 2.2e9
+[substrate]
+kind = "rigid-plate"
+top_z_m = 0.0
+[adhesion]
+sigma_m = 3.05e-10
+epsilon_j = 8.4725e-21
+beta_liquid_per_m3 = 3.33e28
+beta_solid_per_m3 = 8.47e28
+cutoff_m = 1.5e-9
+[capillarity]
+gamma_gl_n_per_m = 0.0728
+target_contact_angle_deg = 50.0
+[coupling]
+scheme = "serial-explicit"
+[time]
+dt_s = "auto"
+end_time_s = 1.0e-12
+"#;
+
+    /// An element crushed to a sliver (as a folded mesh crushes one) stops
+    /// the coupled step with the collapse named, instead of taking ever
+    /// more substeps; the same element at a tenth of its thickness, whose
+    /// substep stays above the guard's fraction, steps on.
+    #[test]
+    fn a_crushed_element_stops_the_step_instead_of_subcycling_without_end() {
+        let plan = Plan::from_toml_str(SCENE, "drop-above-plate", Path::new(".")).unwrap();
+        let plate = InterfaceState::plate(0.0, Vec3::zeros(), Vec3::z(), Vec3::zeros());
+        let crushed = |thickness: f64| {
+            let mut p = LiquidParticipant::from_plan(&plan).unwrap();
+            // Element 0 lies inside the inner cube: its top corners (4..8)
+            // move onto its bottom ones (0..4) but for `thickness` of the gap.
+            let mut state = p.solver.checkpoint();
+            let el = p.solver.mesh().elements[0];
+            for k in 0..4 {
+                let (bottom, top) = (state.positions_m[el[k]], state.positions_m[el[k + 4]]);
+                state.positions_m[el[k + 4]] = bottom + (top - bottom) * thickness;
+            }
+            p.solver.restore(state).unwrap();
+            p.update_stable_dt();
+            let dt = p.stable_dt();
+            let result = p.advance(dt, &plate);
+            (result, p.substep_dt_s, p.solver.initial_stable_time_step().dt_s)
+        };
+        let (stopped, _, _) = crushed(1e-3);
+        let message = match stopped {
+            Err(ParticipantError::Unstable(m)) => m,
+            other => panic!("a crushed element should stop the step, got {:?}", other.map(|r| r.substeps)),
+        };
+        for want in ["collapsed stable step", "in element 0", "liquid.stop_when_folded"] {
+            assert!(message.contains(want), "`{want}` missing from: {message}");
+        }
+        // A tenth of the thickness: the substep falls to a twentieth of the
+        // start (measured: 4.1 fs against 79 fs), and the step goes on.
+        let (stepped, substep, start) = crushed(0.1);
+        stepped.expect("a tenth of the thickness steps on");
+        assert!(
+            substep < start / 10.0 && substep > COLLAPSED_STEP_FRACTION * start,
+            "substep {substep:e} s, start {start:e} s"
+        );
     }
 }

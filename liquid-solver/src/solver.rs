@@ -50,7 +50,7 @@ use crate::error::LiquidError;
 use crate::Vec3;
 use fem::{HexMesh, Quad, SurfacePoint, SurfaceQuadrature};
 use interface::exchange::LengthMismatch;
-use interface::guard::{Cause, Instability};
+use interface::guard::{Cause, Instability, COLLAPSED_STEP_FRACTION};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -622,6 +622,34 @@ impl LiquidSolver {
                 Some((_, b)) if q >= b || q.is_nan() => best,
                 _ => Some((i, q)),
             })
+    }
+
+    /// Guard against a collapsing element ([`COLLAPSED_STEP_FRACTION`]):
+    /// [`LiquidError::Unstable`] when `substep_s`, the substep a coupled
+    /// step would take, has fallen below that fraction of the stable step
+    /// at the start. The report names the element that limits the bulk
+    /// step, its thickness and the two steps.
+    pub fn check_step_collapse(&self, substep_s: f64) -> Result<(), LiquidError> {
+        let start = self.initial_stable.dt_s;
+        // Not below (a NaN or infinite substep is not a collapse).
+        let collapsed = substep_s < COLLAPSED_STEP_FRACTION * start;
+        if !collapsed {
+            return Ok(());
+        }
+        let now = self.stable_time_step();
+        Err(self.instability(
+            Cause::StepCollapsed {
+                measure: format!(
+                    "substep {substep_s:.3e} s against {start:.3e} s at the start; the element is {:.3e} m thin and \
+                     being crushed, so each coupling step would take ever more substeps: a folded mesh (see \
+                     liquid.min_scaled_jacobian; liquid.stop_when_folded = true stops at the fold, \
+                     liquid.rezone_below_quality may keep the mesh from folding)",
+                    now.length_m
+                ),
+            },
+            Some(now.element),
+            None,
+        ))
     }
 
     /// Guard for `liquid.stop_when_folded`: [`LiquidError::Unstable`] when an
