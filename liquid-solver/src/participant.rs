@@ -1137,9 +1137,11 @@ end_time_s = 1.0e-12
             Err(ParticipantError::Unstable(m)) => m,
             other => panic!("a crushed element should stop the step, got {:?}", other.map(|r| r.substeps)),
         };
-        for want in ["collapsed stable step", "in element 0", "liquid.stop_when_folded"] {
+        for want in ["collapsed stable step", "of element 0", "liquid.stop_when_folded"] {
             assert!(message.contains(want), "`{want}` missing from: {message}");
         }
+        // The substep is the step it would take: no advice to lower dt.
+        assert!(!message.contains("lower time.dt_s"), "{message}");
         // A tenth of the thickness: the substep falls to a twentieth of the
         // start (measured: 4.1 fs against 79 fs), and the step goes on.
         let (stepped, substep, start) = crushed(0.1);

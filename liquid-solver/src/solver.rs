@@ -637,19 +637,28 @@ impl LiquidSolver {
             return Ok(());
         }
         let now = self.stable_time_step();
-        Err(self.instability(
+        let fold = match self.worst_element() {
+            Some((e, q)) => format!("; the mesh's smallest corner scaled Jacobian is {q:.3}, element {e}"),
+            None => String::new(),
+        };
+        let mut error = self.instability(
             Cause::StepCollapsed {
                 measure: format!(
-                    "substep {substep_s:.3e} s against {start:.3e} s at the start; the element is {:.3e} m thin and \
-                     being crushed, so each coupling step would take ever more substeps: a folded mesh (see \
-                     liquid.min_scaled_jacobian; liquid.stop_when_folded = true stops at the fold, \
-                     liquid.rezone_below_quality may keep the mesh from folding)",
-                    now.length_m
+                    "substep {substep_s:.3e} s against {start:.3e} s at the start, set at node {} of element {}{fold}: \
+                     an element is being crushed, and each coupling step would take ever more substeps; \
+                     liquid.stop_when_folded = true stops at a fold, liquid.rezone_below_quality may keep the \
+                     mesh from folding",
+                    now.node, now.element
                 ),
             },
             Some(now.element),
-            None,
-        ))
+            Some(now.node),
+        );
+        // The step it would take is the substep: no advice to lower dt.
+        if let LiquidError::Unstable(i) = &mut error {
+            i.dt_s = substep_s;
+        }
+        Err(error)
     }
 
     /// Guard for `liquid.stop_when_folded`: [`LiquidError::Unstable`] when an

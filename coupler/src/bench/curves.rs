@@ -160,7 +160,33 @@ fn run_variant(runner: &Runner, study: &Study, k: usize, label: &str, text: &str
             run.contact_angle_deg = last("liquid.contact_angle_deg")?;
             run.data = Some(d);
         }
-        Outcome::Unstable(m) => (run.status, run.detail) = ("unstable", m),
+        Outcome::Unstable(m) => {
+            (run.status, run.detail) = ("unstable", m);
+            // A guard's stop keeps the steps before it (`coupler run`
+            // writes them): their curves are part of the study.
+            if let Ok((header, rows)) = super::read_csv(&runner.runs.join(&tag).join("observables.csv")) {
+                let d = RunData {
+                    steps: 0,
+                    iterations: 0,
+                    wall_s: 0.0,
+                    header,
+                    rows,
+                };
+                let last = |n: &str| d.column(n).map(|c| c.last().copied().unwrap_or(f64::NAN));
+                run.contact_radius_m = last("liquid.contact_radius_m")?;
+                run.wetted_area_m2 = last("liquid.wetted_area_m2")?;
+                run.apex_height_m = last("liquid.apex_height_m")?;
+                run.tilt_angle_deg = last("liquid.tilt_angle_deg")?;
+                run.contact_angle_deg = last("liquid.contact_angle_deg")?;
+                run.steps = d.column("step")?.last().copied().unwrap_or(0.0) as u64;
+                run.wall_s = std::fs::read_to_string(runner.runs.join(&tag).join("summary.json"))
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                    .and_then(|v| v["wall_s"].as_f64())
+                    .unwrap_or(f64::NAN);
+                run.data = Some(d);
+            }
+        }
         Outcome::Failed(m) => (run.status, run.detail) = ("failed", m),
     }
     eprintln!(
@@ -313,7 +339,8 @@ pub(super) fn meshes(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
     let runs = run_variants(runner, &study, &variants)?;
     // (largest, median) relative differences from the finest mesh that finished.
     let mut diffs = vec![[[f64::NAN; 2]; 3]; runs.len()];
-    let finest = runs.iter().rposition(|r| r.data.is_some());
+    // The finest mesh that ran to the end (a stopped run keeps its curves).
+    let finest = runs.iter().rposition(|r| r.status == "ok" && r.data.is_some());
     if let Some(k) = finest {
         let reference = runs[k].data.as_ref().expect("finished");
         let (radius, area, apex) = (
