@@ -23,6 +23,15 @@
 //! the contact radius. Writes
 //! `angles.csv`, `angles.md`, `angles-radius.png`, `angles-area.png` and
 //! `angles-tilt.png`.
+//!
+//! **The angles to 1 ns** (`--angles --long`): the same three angles on
+//! `droplet-spreading-1ns.toml` (the default drop with the rezone, the
+//! relay and the held integral that make a 1 ns run last and pay) to the
+//! seed's 1 ns, the three runs at once (each about half an hour of one
+//! core), every 10th step recorded and a VTK frame every 50 ps. Writes
+//! the same files under the stem `angles-1ns`, and `angles-1ns-angle.png`
+//! (the fitted cap's contact angle). A run a step guard stops keeps its
+//! curves up to the stop.
 
 use super::{cell, contact_radius_difference, interpolate, num, with_table_keys, BenchArgs, Line, Outcome, RunData, Runner, Scheme};
 use anyhow::Context;
