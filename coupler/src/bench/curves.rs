@@ -83,6 +83,20 @@ struct Run {
     data: Option<RunData>,
 }
 
+impl Run {
+    /// Keeps the run's observables `d` and their final values.
+    fn take_curves(&mut self, d: RunData) -> anyhow::Result<()> {
+        let last = |n: &str| d.column(n).map(|c| c.last().copied().unwrap_or(f64::NAN));
+        self.contact_radius_m = last("liquid.contact_radius_m")?;
+        self.wetted_area_m2 = last("liquid.wetted_area_m2")?;
+        self.apex_height_m = last("liquid.apex_height_m")?;
+        self.tilt_angle_deg = last("liquid.tilt_angle_deg")?;
+        self.contact_angle_deg = last("liquid.contact_angle_deg")?;
+        self.data = Some(d);
+        Ok(())
+    }
+}
+
 /// How the variants of a study run.
 struct Study<'a> {
     /// Name of the study: the runs are `<prefix>-<k>` under `runs/`.
@@ -159,21 +173,15 @@ fn run_variant(runner: &Runner, study: &Study, k: usize, label: &str, text: &str
         None,
     ) {
         Outcome::Done(d) => {
-            run.steps = d.steps;
-            run.wall_s = d.wall_s;
-            let last = |n: &str| d.column(n).map(|c| c.last().copied().unwrap_or(f64::NAN));
-            run.contact_radius_m = last("liquid.contact_radius_m")?;
-            run.wetted_area_m2 = last("liquid.wetted_area_m2")?;
-            run.apex_height_m = last("liquid.apex_height_m")?;
-            run.tilt_angle_deg = last("liquid.tilt_angle_deg")?;
-            run.contact_angle_deg = last("liquid.contact_angle_deg")?;
-            run.data = Some(d);
+            (run.steps, run.wall_s) = (d.steps, d.wall_s);
+            run.take_curves(d)?;
         }
         Outcome::Unstable(m) => {
             (run.status, run.detail) = ("unstable", m);
             // A guard's stop keeps the steps before it (`coupler run`
             // writes them): their curves are part of the study.
-            if let Ok((header, rows)) = super::read_csv(&runner.runs.join(&tag).join("observables.csv")) {
+            let dir = runner.runs.join(&tag);
+            if let Ok((header, rows)) = super::read_csv(&dir.join("observables.csv")) {
                 let d = RunData {
                     steps: 0,
                     iterations: 0,
@@ -181,19 +189,13 @@ fn run_variant(runner: &Runner, study: &Study, k: usize, label: &str, text: &str
                     header,
                     rows,
                 };
-                let last = |n: &str| d.column(n).map(|c| c.last().copied().unwrap_or(f64::NAN));
-                run.contact_radius_m = last("liquid.contact_radius_m")?;
-                run.wetted_area_m2 = last("liquid.wetted_area_m2")?;
-                run.apex_height_m = last("liquid.apex_height_m")?;
-                run.tilt_angle_deg = last("liquid.tilt_angle_deg")?;
-                run.contact_angle_deg = last("liquid.contact_angle_deg")?;
                 run.steps = d.column("step")?.last().copied().unwrap_or(0.0) as u64;
-                run.wall_s = std::fs::read_to_string(runner.runs.join(&tag).join("summary.json"))
+                run.wall_s = std::fs::read_to_string(dir.join("summary.json"))
                     .ok()
                     .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
                     .and_then(|v| v["wall_s"].as_f64())
                     .unwrap_or(f64::NAN);
-                run.data = Some(d);
+                run.take_curves(d)?;
             }
         }
         Outcome::Failed(m) => (run.status, run.detail) = ("failed", m),
