@@ -572,7 +572,7 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
         &format!("{stem}-angle.png"),
         &runs,
         "liquid.contact_angle_deg",
-        "contact angle (the fitted cap's) against time, three target angles",
+        "contact angle (fitted cap) against time, three angles",
         "contact angle, deg",
         1.0,
     )?;
