@@ -627,8 +627,9 @@ impl LiquidSolver {
     /// Guard against a collapsing element ([`COLLAPSED_STEP_FRACTION`]):
     /// [`LiquidError::Unstable`] when `substep_s`, the substep a coupled
     /// step would take, has fallen below that fraction of the stable step
-    /// at the start. The report names the element that limits the bulk
-    /// step, its thickness and the two steps.
+    /// at the start. The report names the node that sets the bulk step and
+    /// its element, the two steps and the mesh's smallest corner scaled
+    /// Jacobian (where the fold is).
     pub fn check_step_collapse(&self, substep_s: f64) -> Result<(), LiquidError> {
         let start = self.initial_stable.dt_s;
         // Not below (a NaN or infinite substep is not a collapse).
