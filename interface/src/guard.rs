@@ -148,7 +148,11 @@ pub const APPROACH_GAP_FRACTION: f64 = 0.02;
 /// substeps within 20 coupling steps, its steps from 0.5 s to minutes,
 /// before this guard). The thinnest cells of this project's long runs keep
 /// 1/40 of the start or more (0.68 fs against 25 fs on the 1 ns spreading
-/// drop): 1/1000 stops only a collapse.
+/// drop): 1/1000 stops only a collapse. Only the liquid applies it
+/// (`LiquidSolver::check_step_collapse`): its stable step follows its
+/// deformed cells, while the copper's is that of its reference mesh and
+/// its wall model's stiffness is bounded by the plate law's, so the
+/// copper's substeps cannot collapse.
 pub const COLLAPSED_STEP_FRACTION: f64 = 1e-3;
 
 /// Substeps a participant takes to cover a coupling step `dt` when its own

@@ -189,12 +189,14 @@ fn run_variant(runner: &Runner, study: &Study, k: usize, label: &str, text: &str
                     header,
                     rows,
                 };
-                run.steps = d.column("step")?.last().copied().unwrap_or(0.0) as u64;
-                run.wall_s = std::fs::read_to_string(dir.join("summary.json"))
+                // The steps taken and their wall time: the summary of the
+                // steps before the stop.
+                let summary = std::fs::read_to_string(dir.join("summary.json"))
                     .ok()
-                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                    .and_then(|v| v["wall_s"].as_f64())
-                    .unwrap_or(f64::NAN);
+                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+                let key = |k: &str| summary.as_ref().and_then(|v| v[k].as_f64());
+                run.steps = key("steps").unwrap_or(0.0) as u64;
+                run.wall_s = key("wall_s").unwrap_or(f64::NAN);
                 run.take_curves(d)?;
             }
         }
@@ -444,11 +446,12 @@ pub(super) fn meshes(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
 /// `coupler bench --angles`: runs the three target angles and writes their
 /// files; with `--long`, on the 1 ns scene ([`long_angles_scene`]) to 1 ns.
 pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
-    let (end, angles): (f64, &[f64]) = match (args.long, args.quick) {
-        (false, true) => (QUICK_ANGLES_END_TIME_S, &[ANGLES[0], ANGLES[2]]),
-        (false, false) => (ANGLES_END_TIME_S, &ANGLES),
-        (true, true) => (QUICK_ANGLES_END_TIME_S, &[ANGLES[0], ANGLES[2]]),
-        (true, false) => (LONG_ANGLES_END_TIME_S, &ANGLES),
+    let (end, angles): (f64, &[f64]) = if args.quick {
+        (QUICK_ANGLES_END_TIME_S, &[ANGLES[0], ANGLES[2]])
+    } else if args.long {
+        (LONG_ANGLES_END_TIME_S, &ANGLES)
+    } else {
+        (ANGLES_END_TIME_S, &ANGLES)
     };
     let study = if args.long {
         Study {
