@@ -40,8 +40,10 @@
 //! * Errors: a step that cannot be taken (non-finite value, inverted element,
 //!   runaway energy, a partner state that breaks the contract) returns
 //!   [`ParticipantError`] with a message naming step, element and cause; the
-//!   coupler stops the run.
+//!   coupler stops the run. A point of one body inside a rigid partner is an
+//!   unstable step, not a broken contract ([`ParticipantError::from_adhesion`]).
 
+use crate::adhesion::AdhesionError;
 use crate::exchange::{InterfaceDescription, InterfaceState, Observables, StepReport};
 
 /// A participant could not take a step.
@@ -98,6 +100,26 @@ pub trait Participant {
     /// coupler's thread budget). Must not change results. Default: ignored.
     fn set_threads(&mut self, threads: usize) {
         let _ = threads;
+    }
+}
+
+impl ParticipantError {
+    /// The error of an adhesion evaluation that failed in a coupling step of
+    /// `step_s` seconds. A target inside a rigid partner
+    /// ([`AdhesionError::Penetration`]) means the bodies moved into each
+    /// other within the step: the step was too long for their approach, so
+    /// it is a step guard's stop ([`Self::Unstable`]: the run ends with the
+    /// steps before it written), with what to do. Any other failure is a
+    /// partner state that breaks the contract.
+    pub fn from_adhesion(e: &AdhesionError, step_s: f64) -> Self {
+        match e {
+            AdhesionError::Penetration { partner, .. } => Self::Unstable(format!(
+                "a surface point passed into the rigid {partner} ({e}): the coupling step of {step_s:e} s was \
+                 too long for the bodies' approach; use time.dt_s = \"auto\" (its approach limit holds a closing \
+                 node to a fraction of the equilibrium gap per step) or a shorter step"
+            )),
+            _ => Self::Partner(e.to_string()),
+        }
     }
 }
 

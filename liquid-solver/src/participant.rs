@@ -852,7 +852,7 @@ impl Participant for LiquidParticipant {
                 .iter()
                 .map(|p| PreparedPartner::new(law, p))
                 .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| ParticipantError::Partner(e.to_string()))?,
+                .map_err(|e| ParticipantError::from_adhesion(&e, dt))?,
             None => Vec::new(),
         };
         let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
@@ -879,7 +879,7 @@ impl Participant for LiquidParticipant {
                     .iter()
                     .map(|p| p.target_loads(x, faces))
                     .collect::<Result<_, _>>()
-                    .map_err(|e| ParticipantError::Partner(e.to_string()))?;
+                    .map_err(|e| ParticipantError::from_adhesion(&e, dt))?;
                 let partner_vt = (&partner.velocities[..], &partner.tractions[..], &partner.faces[..]);
                 let worth =
                     holdable && HeldAdhesion::may_hold(&self.loads[0], self.solver.velocities(), faces, partner_vt, dt, self.refresh_m);

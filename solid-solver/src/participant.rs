@@ -200,7 +200,10 @@ impl Participant for SolidParticipant {
                 let mut a = self
                     .sub
                     .adhesion_holding(law, pos, faces, self.wetting.as_ref(), holding)
-                    .map_err(participant_error)?;
+                    .map_err(|e| match e {
+                        SolidError::Adhesion(a) => ParticipantError::from_adhesion(&a, dt),
+                        e => participant_error(e),
+                    })?;
                 force = a.force;
                 self.support_force = a.support_force;
                 self.wetting_force = a.wetting_force;

@@ -333,31 +333,56 @@ fn a_killed_coupler_leaves_complete_rows_and_a_readable_recording() {
 /// impact shrinks its stable step within it, an element turns inside out and
 /// the guard stops the run, exit code 3, in one process and over iceoryx2
 /// alike.
-#[test]
-fn a_step_guard_stop_exits_3() {
-    let d = scratch("guard");
-    let text = std::fs::read_to_string(scene("coupling-rigid-plate.toml"))
+/// The default rigid-plate drop thrown down at 1000 m/s, coupled at the step `dt_s`.
+fn thrown_drop(dt_s: &str) -> String {
+    std::fs::read_to_string(scene("coupling-rigid-plate.toml"))
         .unwrap()
         .replace(
             "bulk_modulus_pa = 2.2e9",
             "bulk_modulus_pa = 2.2e9\ninitial_velocity_m_per_s = [0.0, 0.0, -1000.0]",
         )
-        .replace("dt_s = 5.0e-15", "dt_s = 1.0e-11");
-    let s = write_scene(&d, "thrown.toml", &text);
-    let id = run_id("guard");
+        .replace("dt_s = 5.0e-15", &format!("dt_s = {dt_s}"))
+}
+
+/// Runs `text` in one process and over iceoryx2: each must stop with exit 3,
+/// stderr naming `needles`, the recording closed and `summary.json` written
+/// with `interrupted` naming them too.
+fn stops_as_a_step_guard(tag: &str, text: &str, needles: &[&str]) {
+    let d = scratch(tag);
+    let s = write_scene(&d, "scene.toml", text);
+    let id = run_id(tag);
     for (mode, out) in [(vec!["--in-process"], "mem"), (vec!["--run-id", id.as_str()], "ipc")] {
         let o = d.join(out);
         let mut a = vec!["run", s.as_str(), "--quiet", "--max-steps", "200", "--out", o.to_str().unwrap()];
         a.extend(mode);
-        let err = refuses(&a, 3, Duration::from_secs(60), &["liquid", "unstable", "stable dt"]);
-        assert!(err.contains("step"), "{err}");
+        refuses(&a, 3, Duration::from_secs(60), needles);
         let (_, summary) = read_mcap(&o.join("recording.mcap"));
         assert!(summary, "{out}: the recording was not closed");
         // The summary of the steps before the stop, with the guard's message.
         let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(o.join("summary.json")).unwrap()).unwrap();
         let why = json["interrupted"].as_str().unwrap_or_default();
-        assert!(why.contains("unstable") && why.contains("stable dt"), "{out}: {json}");
+        assert!(needles.iter().all(|n| why.contains(n)), "{out}: {json}");
     }
+}
+
+#[test]
+fn a_step_guard_stop_exits_3() {
+    // The liquid's own guard: a coupling step of 10 ps (its substeps are
+    // its own, but the wall's linear model is not refreshed within them).
+    stops_as_a_step_guard("guard", &thrown_drop("1.0e-11"), &["liquid", "unstable", "stable dt", "step"]);
+}
+
+#[test]
+fn a_drop_driven_into_the_plate_within_a_step_is_a_guard_stop() {
+    // At 1 ps the thrown drop's surface passes into the plate within the
+    // first step: the plate's adhesion finds a liquid point inside it. That
+    // is a step too long for the approach (exit 3, what to do), not a
+    // partner breaking the contract (exit 1, nothing written).
+    stops_as_a_step_guard(
+        "penetration",
+        &thrown_drop("1.0e-12"),
+        &["passed into the rigid plate", "coupling step of 1e-12 s", "time.dt_s = \"auto\""],
+    );
 }
 
 #[test]
