@@ -110,6 +110,9 @@ struct Study<'a> {
     /// Whether the variants run at once, each on `--threads` solver
     /// threads (the half-hour runs of the 1 ns angles), or one after another.
     concurrent: bool,
+    /// The coupling step: the automatic one for every study (a fixed one
+    /// only where a test needs a run stopped by a guard).
+    step: TimeStep,
 }
 
 /// Runs each (label, scene text) as the study says.
@@ -163,15 +166,7 @@ fn run_variant(runner: &Runner, study: &Study, k: usize, label: &str, text: &str
         contact_angle_deg: f64::NAN,
         data: None,
     };
-    match runner.run(
-        &scene,
-        &tag,
-        Scheme::SerialExplicit,
-        TimeStep::Auto,
-        end_s,
-        study.record_every,
-        None,
-    ) {
+    match runner.run(&scene, &tag, Scheme::SerialExplicit, study.step, end_s, study.record_every, None) {
         Outcome::Done(d) => {
             (run.steps, run.wall_s) = (d.steps, d.wall_s);
             run.take_curves(d)?;
@@ -348,6 +343,7 @@ pub(super) fn meshes(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
         record_every: 1,
         vtk: false,
         concurrent: false,
+        step: TimeStep::Auto,
     };
     let runs = run_variants(runner, &study, &variants)?;
     // (largest, median) relative differences from the finest mesh that finished.
@@ -460,6 +456,7 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
             record_every: LONG_RECORD_EVERY,
             vtk: !args.quick,
             concurrent: true,
+            step: TimeStep::Auto,
         }
     } else {
         Study {
@@ -468,6 +465,7 @@ pub(super) fn angles(runner: &Runner, args: &BenchArgs) -> anyhow::Result<()> {
             record_every: 1,
             vtk: false,
             concurrent: false,
+            step: TimeStep::Auto,
         }
     };
     let stem = study.prefix;
@@ -612,5 +610,62 @@ mod tests {
         assert_eq!(separation_time(&b, &a, 0.05), Some(3.0));
         assert_eq!(separation_time(&a, &a, 0.05), None);
         assert_eq!(separation_time(&a, &b[..1], 0.05), None);
+    }
+
+    #[test]
+    fn a_run_a_guard_stops_keeps_its_curves_and_its_summary() {
+        // The rigid-plate drop thrown down from 2.75 nm above the plate at
+        // 1000 m/s, at a fixed 0.5 ps: five steps in flight, then its
+        // surface passes into the plate within the sixth and the plate's
+        // guard stops the run (exit 3 in `coupler run`).
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let text = std::fs::read_to_string(repo.join("scenes/coupling-rigid-plate.toml"))
+            .unwrap()
+            .replace(
+                "bulk_modulus_pa = 2.2e9",
+                "bulk_modulus_pa = 2.2e9\ninitial_velocity_m_per_s = [0.0, 0.0, -1000.0]",
+            )
+            .replace("center_m = [0.0, 0.0, 5.25e-9]", "center_m = [0.0, 0.0, 8.0e-9]");
+        let out = std::env::temp_dir().join(format!("mmcl-bench-stopped-{}", std::process::id()));
+        let runs = out.join("runs");
+        std::fs::create_dir_all(&runs).unwrap();
+        let args = BenchArgs {
+            out: out.clone(),
+            quick: true,
+            stability: false,
+            scaling: false,
+            substrates: false,
+            meshes: false,
+            angles: false,
+            long: false,
+            scenes: repo.join("scenes"),
+            threads: 1,
+            only: None,
+        };
+        let runner = Runner { args, runs };
+        let study = Study {
+            prefix: "stopped",
+            end_s: 2.0e-11,
+            record_every: 1,
+            vtk: false,
+            concurrent: false,
+            step: TimeStep::Fixed(5.0e-13),
+        };
+        let run = run_variant(&runner, &study, 0, "thrown", &text).unwrap();
+        assert_eq!(run.status, "unstable", "{}", run.detail);
+        assert!(run.detail.contains("passed into the rigid plate"), "{}", run.detail);
+        // The steps before the stop, from the run's summary.json.
+        assert_eq!(run.steps, 5, "{}", run.detail);
+        assert!(run.wall_s.is_finite() && run.wall_s > 0.0, "{}", run.wall_s);
+        // Their curves: the start and each of the five steps.
+        let d = run.data.as_ref().expect("a stopped run keeps its curves");
+        let t = d.column("time_s").unwrap();
+        assert_eq!(t.len(), 6, "{t:?}");
+        assert!((t[5] - 2.5e-12).abs() < 1e-18, "{t:?}");
+        // In flight: the lowest point falls by 1000 m/s x 0.5 ps a step.
+        let z = d.column("liquid.lowest_z_m").unwrap();
+        assert!(z[5] < z[0] - 2.0e-9, "{z:?}");
+        assert!(run.apex_height_m.is_finite(), "{}", run.apex_height_m);
+        let _ = std::fs::remove_dir_all(&out);
     }
 }
