@@ -1078,35 +1078,9 @@ mod tests {
     use super::*;
     use std::path::Path;
 
-    /// A 3 nm drop (cube-sphere (4, 2)) 0.25 nm above a rigid plate.
-    const SCENE: &str = r#"
-name = "drop-above-plate"
-[liquid]
-shape = "sphere"
-radius_m = 3.0e-9
-center_m = [0.0, 0.0, 3.32e-9]
-divisions = [4, 2]
-density_kg_per_m3 = 1000.0
-viscosity_pa_s = 0.6e-3
-bulk_modulus_pa = 2.2e9
-[substrate]
-kind = "rigid-plate"
-top_z_m = 0.0
-[adhesion]
-sigma_m = 3.05e-10
-epsilon_j = 8.4725e-21
-beta_liquid_per_m3 = 3.33e28
-beta_solid_per_m3 = 8.47e28
-cutoff_m = 1.5e-9
-[capillarity]
-gamma_gl_n_per_m = 0.0728
-target_contact_angle_deg = 50.0
-[coupling]
-scheme = "serial-explicit"
-[time]
-dt_s = "auto"
-end_time_s = 1.0e-12
-"#;
+    /// A 3 nm drop (cube-sphere (4, 2)) 0.25 nm above a rigid plate, the
+    /// integration tests' drop.
+    const SCENE: &str = include_str!("../tests/drop-above-plate.toml");
 
     /// An element crushed to a sliver (as a folded mesh crushes one) stops
     /// the coupled step with the collapse named, instead of taking ever

@@ -15,36 +15,7 @@ use std::path::Path;
 /// A 3 nm water drop (cube-sphere (4, 2)) whose lowest node is about 0.25 nm
 /// above a rigid copper plate at z = 0, inside the adhesion range (the
 /// faceted mesh is scaled out by 2.3 % to hold its nominal volume).
-const SCENE: &str = r#"
-name = "drop-above-plate"
-[liquid]
-shape = "sphere"
-radius_m = 3.0e-9
-center_m = [0.0, 0.0, 3.32e-9]
-divisions = [4, 2]
-density_kg_per_m3 = 1000.0
-viscosity_pa_s = 0.6e-3
-bulk_modulus_pa = 2.2e9
-[substrate]
-kind = "rigid-plate"
-top_z_m = 0.0
-[adhesion]
-sigma_m = 3.05e-10
-epsilon_j = 8.4725e-21
-beta_liquid_per_m3 = 3.33e28
-beta_solid_per_m3 = 8.47e28
-cutoff_m = 1.5e-9
-[capillarity]
-gamma_gl_n_per_m = 0.0728
-# A wetted face costs what a free one does, so the wetted fraction's gap
-# dependence adds no force: the adhesion is the only external one here.
-gamma_w_n_per_m = 0.0728
-[coupling]
-scheme = "serial-explicit"
-[time]
-dt_s = 5.0e-15
-end_time_s = 1.0e-12
-"#;
+const SCENE: &str = include_str!("drop-above-plate.toml");
 
 const DT: f64 = 5.0e-15;
 
