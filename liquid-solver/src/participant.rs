@@ -75,7 +75,7 @@ use crate::capillarity::FaceWetting;
 use crate::contact::{measure, meniscus, SurfaceEdges, CAP_FIT_HEIGHT_M};
 use crate::error::LiquidError;
 use crate::relay::CubeSphereRows;
-use crate::rezone::{RezoneReport, RezoneSmoothing};
+use crate::rezone::{RezoneReport, RezoneSmoothing, LAID_MIN_QUALITY};
 use crate::solver::{LiquidSolver, LiquidState};
 use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
@@ -346,17 +346,46 @@ impl RezonePolicy {
         } else {
             solver.rezone_with(self.smoothing)
         };
-        let reached = if r.accepted { r.quality_after } else { q };
+        if r.accepted {
+            self.count += 1;
+            self.energy_change_j += r.kinetic_energy_change_j + r.stored_energy_change_j;
+        }
+        let mut reached = if r.accepted { r.quality_after } else { q };
+        let mut report = r;
+        // A base within the bottom face (a hydrophobic drop) never asks for
+        // a side row: where the rezone leaves its mesh tangling, its line
+        // goes to one of the face's square rings instead (`crate::relay`).
+        if let (Some(0), Some(cube)) = (self.relay_rows, cube) {
+            if reached < LAID_MIN_QUALITY {
+                let ring = solver.relay_contact_line_to_ring(cube, Self::ring_to_lay(solver, cube), self.smoothing);
+                if ring.accepted {
+                    self.relays += 1;
+                    self.energy_change_j += ring.kinetic_energy_change_j + ring.stored_energy_change_j;
+                    reached = ring.quality_after;
+                    report = ring;
+                }
+            }
+        }
         self.next_below = if reached >= self.below_quality {
             self.below_quality
         } else {
             reached - REZONE_RETRY_DROP
         };
-        if r.accepted {
-            self.count += 1;
-            self.energy_change_j += r.kinetic_energy_change_j + r.stored_energy_change_j;
+        Some(report)
+    }
+
+    /// The bottom face's square ring a ring relay lays the line on: the one
+    /// whose faces' share is nearest to the base's area share, and at least
+    /// the outermost ring the base reaches (0 where it reaches beyond the
+    /// face: the relay is then refused).
+    fn ring_to_lay(solver: &LiquidSolver, cube: &CubeSphereRows) -> usize {
+        let base = solver.base_faces();
+        let faces = solver.surface_faces();
+        let by_share = cube.ring_for_share(solver.base_area_share(&base));
+        match cube.ring_reached(faces, &base) {
+            Some(reached) if reached <= cube.divisions() as i64 => by_share.max(reached.max(0) as usize),
+            _ => 0,
         }
-        Some(r)
     }
 }
 

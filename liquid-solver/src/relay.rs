@@ -46,6 +46,20 @@
 //! loop lies on the side faces and not on the bottom face's square rings,
 //! whose corners would be straight angles on a round line.
 //!
+//! A hydrophobic drop's base stays within the bottom face (at 120 degrees the
+//! cap's base is 0.2 of its surface, the bottom face 1/6 of the faces) and
+//! never asks for a side row; its contact line crosses the face's grid as a
+//! diamond (the wetted nodes reach further along the face's axes than along
+//! its diagonals) and the elements on the staircase fold (the 120 degree
+//! drop on the plate by 95 ps). Where a rezone leaves such a mesh below the
+//! tangling warning, the line is handed instead to one of the bottom face's
+//! square rings, `ring` (`ring²` faces inside, the face's edge at `n`), laid
+//! on the fitted line as a side row is
+//! ([`LiquidSolver::relay_contact_line_to_ring`]) and taken only where it
+//! raises the smallest scaled Jacobian. Its corners are the price: on a ring
+//! of `4 ring` nodes laid round, the face inside each corner opens to about
+//! `180 - 90 / ring` degrees.
+//!
 //! On the default spreading drop (README *Relaying the contact line*) the
 //! base is then laid with faces of the free surface's size (0.7-0.8 nm²
 //! against 5-7 nm² stretched) and the mesh stays fairer (smallest scaled
@@ -214,6 +228,39 @@ impl CubeSphereRows {
         k.round().clamp(0.0, n - 1.0) as usize
     }
 
+    /// The cube-sphere's inner divisions `n`.
+    pub fn divisions(&self) -> usize {
+        self.n as usize
+    }
+
+    /// The outermost square ring of the bottom face that `base` reaches
+    /// (its faces' nodes' largest level plus `n`: from 0 at the centre to
+    /// `n` on the face's edge, beyond it on the side rows); None without a
+    /// base.
+    pub fn ring_reached(&self, faces: &[Quad], base: &[bool]) -> Option<i64> {
+        let levels = self.levels(self.bottom(faces, base)?);
+        faces
+            .iter()
+            .zip(base)
+            .filter(|(_, &b)| b)
+            .map(|(f, _)| f.nodes.iter().map(|&a| levels[a].unwrap_or(i64::MAX)).max().unwrap_or(0))
+            .max()
+            .map(|l| l.saturating_add(self.n))
+    }
+
+    /// The square ring of the bottom face (of `n`'s parity, 0 to `n`: the
+    /// face's edge) whose `ring²` faces' share of the surface's `6 n²` is
+    /// the nearest to `area_share` (the base's share of the surface area),
+    /// nearest in the ring's size; at least the smallest ring.
+    pub fn ring_for_share(&self, area_share: f64) -> usize {
+        let n = self.n as f64;
+        let size = (area_share * 6.0 * n * n).max(0.0).sqrt();
+        let parity = (self.n % 2) as f64;
+        let smallest = 2.0 - parity;
+        let ring = parity + 2.0 * ((size - parity) / 2.0).round();
+        ring.clamp(smallest, n) as usize
+    }
+
     /// The highest row that `base` reaches (faces whose nodes all lie at or
     /// below it), in rows above the bottom face; negative while it lies on
     /// the bottom face; None without a base.
@@ -294,13 +341,42 @@ impl LiquidSolver {
     /// the wetted faces reach beyond those rows, `rows` is 0, or the new
     /// mesh would invert an element.
     pub fn relay_contact_line(&mut self, cube: &CubeSphereRows, rows: usize, smoothing: RezoneSmoothing) -> RezoneReport {
+        let edge = (rows > 0).then_some(2 * rows as i64);
+        self.relay_to_level(cube, edge, smoothing, |_| true, rows)
+    }
+
+    /// Re-lays the surface of a drop whose base lies within the bottom face
+    /// (a hydrophobic drop, which never asks for a side row) so that its
+    /// contact line is the bottom face's square ring `ring` (module docs):
+    /// the ring holds `ring²` of the face's `n²` faces, `ring` of `n`'s
+    /// parity and at most `n` (the face's edge). Taken only where it raises
+    /// the smallest scaled Jacobian, else refused as [`Self::relay_contact_line`].
+    pub fn relay_contact_line_to_ring(&mut self, cube: &CubeSphereRows, ring: usize, smoothing: RezoneSmoothing) -> RezoneReport {
+        let n = cube.divisions();
+        let edge = (ring > 0 && ring <= n && (n - ring).is_multiple_of(2)).then(|| ring as i64 - n as i64);
+        let before = self.min_scaled_jacobian();
+        self.relay_to_level(cube, edge, smoothing, |after| after > before, 0)
+    }
+
+    /// The relay whose contact line is the surface level `edge`
+    /// ([`CubeSphereRows::levels`]; None: refused), taken where the new mesh
+    /// inverts nothing and `accept` takes its smallest scaled Jacobian;
+    /// `rows` is what the report names.
+    fn relay_to_level(
+        &mut self,
+        cube: &CubeSphereRows,
+        edge: Option<i64>,
+        smoothing: RezoneSmoothing,
+        accept: impl Fn(f64) -> bool + Copy,
+        rows: usize,
+    ) -> RezoneReport {
         let quality_before = self.min_scaled_jacobian();
         let refused = RezoneReport {
             quality_before,
             quality_after: quality_before,
             ..Default::default()
         };
-        let Some((y, motion)) = self.relayed_surface(cube, rows) else {
+        let Some((y, motion)) = edge.and_then(|edge| self.relayed_surface(cube, edge)) else {
             return refused;
         };
         let mut y = y;
@@ -318,7 +394,7 @@ impl LiquidSolver {
         let y = ShellColumns::of(&self.model.mesh)
             .and_then(|columns| self.laid_offer(&columns, &y))
             .unwrap_or(y);
-        let report = self.take_positions(y, &motion, quality_before, sweeps, |_| true);
+        let report = self.take_positions(y, &motion, quality_before, sweeps, accept);
         if report.accepted {
             return RezoneReport {
                 relay_rows: rows,
@@ -331,7 +407,7 @@ impl LiquidSolver {
         let (y, sweeps) = self.carried_interior(surface, &interior);
         RezoneReport {
             relay_rows: rows,
-            ..self.take_positions(y, &motion, quality_before, sweeps, |_| true)
+            ..self.take_positions(y, &motion, quality_before, sweeps, accept)
         }
     }
 
@@ -357,21 +433,19 @@ impl LiquidSolver {
         (y, crate::rezone::MAX_SWEEPS)
     }
 
-    /// The surface positions of a relay to `rows` and each node's motion
+    /// The surface positions of a relay whose line is the level `edge` and each node's motion
     /// (`Surface` on the free surface, `Held` on the base and the loop,
     /// `Free` inside); None where the relay is refused.
-    fn relayed_surface(&self, cube: &CubeSphereRows, rows: usize) -> Option<(Vec<Vec3>, Vec<Motion>)> {
+    fn relayed_surface(&self, cube: &CubeSphereRows, edge: i64) -> Option<(Vec<Vec3>, Vec<Motion>)> {
         let x = &self.state.positions_m;
         let faces = &self.model.faces;
         let base = self.base_faces();
         let bottom = cube.bottom(faces, &base)?;
         let level = cube.levels(bottom);
-        let edge = 2 * rows as i64;
-        if rows == 0
-            || faces
-                .iter()
-                .zip(&base)
-                .any(|(f, &b)| b && f.nodes.iter().any(|&a| level[a].is_none_or(|l| l > edge)))
+        if faces
+            .iter()
+            .zip(&base)
+            .any(|(f, &b)| b && f.nodes.iter().any(|&a| level[a].is_none_or(|l| l > edge)))
         {
             return None;
         }
@@ -598,6 +672,20 @@ mod tests {
         assert_eq!(cube.rows_for_share(share), 2);
         assert_eq!(cube.rows_for_share(0.0), 0);
         assert_eq!(cube.rows_for_share(1.0), n - 1);
+        // The cap lies within the bottom face, out to one of its square
+        // rings; the rings follow the share of the faces they hold, ring²
+        // of 6 n², and keep n's parity.
+        let ring = cube.ring_reached(&faces, &base).unwrap();
+        assert!(ring > 0 && ring < n as i64 && ring % 2 == 0, "{ring}");
+        assert_eq!(cube.ring_for_share(16.0 / (6 * n * n) as f64), 4);
+        assert_eq!(cube.ring_for_share(0.0), 2);
+        assert_eq!(cube.ring_for_share(1.0), n);
+        let odd = cube_sphere(5e-9, 5, 2);
+        let odd_faces = odd.boundary_quads();
+        let odd_cube = CubeSphereRows::of(&odd, &odd_faces, 5).unwrap();
+        assert_eq!(odd_cube.ring_for_share(9.0 / 150.0), 3);
+        assert_eq!(odd_cube.ring_for_share(0.0), 1);
+        assert_eq!(odd_cube.ring_for_share(1.0), 5);
         // A mesh that is not a cube-sphere of n divisions is refused.
         assert!(CubeSphereRows::of(&mesh, &faces, n + 1).is_err());
     }

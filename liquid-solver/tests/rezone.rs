@@ -212,8 +212,13 @@ fn smoothing_by_positions_forgets_the_reference_mesh() {
 /// linearly onto [-0.45 R, h]), its faces on the plane fully wetted; and the
 /// plane's height.
 fn flattened_drop(n: usize) -> (LiquidSolver, f64) {
+    flattened_onto(n, -0.45 * R)
+}
+
+/// [`flattened_drop`] onto the plane z = `zc`.
+fn flattened_onto(n: usize, zc: f64) -> (LiquidSolver, f64) {
     let mut s = LiquidSolver::new(cube_sphere(R, n, 3), LiquidConfig::water()).unwrap();
-    let (zc, h) = (-0.45 * R, 0.5 * R);
+    let h = 0.5 * R;
     let mut st = s.checkpoint();
     for p in st.positions_m.iter_mut() {
         let rho2 = p.x * p.x + p.y * p.y;
@@ -312,6 +317,124 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
         step > 0.5 * step0,
         "the layers under the base keep the step: {step0:e} to {step:e} s"
     );
+    assert!(((s.total_mass_kg() - mass0) / mass0).abs() < 1e-12);
+}
+
+/// A ring relay (`liquid_solver::relay`) lays the contact line of a base
+/// that lies within the bottom face (a drop flattened onto a plane at
+/// z = -0.8 R, as a hydrophobic drop rests) on one of the face's square
+/// rings: the line becomes the ring's `4 ring` nodes on the old line's
+/// radius, the base stays on the plane with its area, volume and mass, and
+/// the mesh is fairer. A ring the base reaches beyond is refused.
+#[test]
+fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
+    use liquid_solver::relay::CubeSphereRows;
+    let n = 8;
+    let (mut s, zc) = flattened_onto(n, -0.8 * R);
+    let x = s.positions().to_vec();
+    let on_plane = |p: &Vec3| (p.z - zc).abs() < 1e-12 * R;
+    let faces = s.surface_faces().to_vec();
+    let base_area = |x: &[Vec3]| -> f64 {
+        faces
+            .iter()
+            .filter(|f| f.nodes.iter().all(|&a| on_plane(&x[a])))
+            .map(|f| fem::surface::quad_area(&f.nodes.map(|a| x[a])))
+            .sum()
+    };
+    let line = |x: &[Vec3]| -> Vec<usize> {
+        let mut on = vec![false; x.len()];
+        for f in faces.iter().filter(|f| !f.nodes.iter().all(|&a| on_plane(&x[a]))) {
+            for &a in f.nodes.iter().filter(|&&a| on_plane(&x[a])) {
+                on[a] = true;
+            }
+        }
+        (0..x.len()).filter(|&a| on[a]).collect()
+    };
+    let radii = |x: &[Vec3], nodes: &[usize]| -> Vec<f64> { nodes.iter().map(|&a| x[a].x.hypot(x[a].y)).collect() };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (volume0, area0, mass0) = (enclosed_volume(&x, &faces), base_area(&x), s.total_mass_kg());
+    let line0 = line(&x);
+    let r0 = radii(&x, &line0);
+    let radius0 = mean(&r0);
+    let spread0 = r0.iter().fold(0.0f64, |m, &v| m.max((v / radius0 - 1.0).abs()));
+    let cube = CubeSphereRows::of(s.mesh(), &faces, n).unwrap();
+    let base = s.base_faces();
+    let reached = cube.ring_reached(&faces, &base).unwrap();
+    assert!(
+        reached > 0 && reached < n as i64,
+        "the base lies within the bottom face: ring {reached}"
+    );
+    let by_share = cube.ring_for_share(s.base_area_share(&base));
+    let ring = by_share.max(reached as usize);
+    // Inside the rings the base reaches, the relay is refused.
+    let inside = s.relay_contact_line_to_ring(&cube, reached as usize - 2, RezoneSmoothing::Affine);
+    assert!(!inside.accepted && s.positions() == &x[..], "{inside:?}");
+    // On this fair mesh the ring's corners cost more than the staircase:
+    // refused, nothing moved.
+    let fair = s.relay_contact_line_to_ring(&cube, ring, RezoneSmoothing::Affine);
+    assert!(!fair.accepted && s.positions() == &x[..], "{fair:?}");
+    // A node just above the base pushed sideways towards its nearest
+    // neighbour shears the elements beside it below the tangling warning,
+    // as a tangling base does.
+    let surface: std::collections::BTreeSet<usize> = faces.iter().flat_map(|f| f.nodes).collect();
+    let a = (0..x.len())
+        .filter(|a| !surface.contains(a) && x[*a].x.hypot(x[*a].y) < 0.3 * R)
+        .min_by(|&a, &b| x[a].z.total_cmp(&x[b].z))
+        .unwrap();
+    // Towards the node of one of its elements that lies farthest beside it.
+    let element = s.mesh().elements.iter().find(|e| e.contains(&a)).unwrap();
+    let side = |b: usize| Vec3::new(x[b].x - x[a].x, x[b].y - x[a].y, 0.0);
+    let toward = element
+        .iter()
+        .map(|&b| side(b))
+        .max_by(|p, q| p.norm().total_cmp(&q.norm()))
+        .unwrap();
+    let crushed = [0.5, 0.6, 0.7, 0.8, 0.9, 0.95]
+        .iter()
+        .find_map(|&f| {
+            let mut st = s.checkpoint();
+            st.positions_m[a] = x[a] + toward * f;
+            s.restore(st).unwrap();
+            let q = s.min_scaled_jacobian();
+            (q > 0.0 && q < 0.2).then_some(q)
+        })
+        .expect("a push that shears an element below 0.2 and folds none");
+    let r = s.relay_contact_line_to_ring(&cube, ring, RezoneSmoothing::Affine);
+    assert!(r.accepted, "{r:?}");
+    let y = s.positions().to_vec();
+    let line1 = line(&y);
+    let r1 = radii(&y, &line1);
+    let radius = mean(&r1);
+    let spread = r1.iter().fold(0.0f64, |m, &v| m.max((v / radius - 1.0).abs()));
+    let volume = enclosed_volume(&y, &faces);
+    let area = base_area(&y);
+    // Measured: ring 6 (the base reaches it; its share asks for 4), 24 line
+    // nodes on a square (spread 0.18) to 24 on a circle (3e-16) of the
+    // same mean radius, 0.5066 R; base area +5.1e-3, volume +3.4e-10,
+    // quality 0.004 to 0.215.
+    eprintln!(
+        "ring {ring} (reached {reached}, by share {by_share}): line nodes {} -> {}, radius {:.4} -> {:.4} R (spread {spread0:.1e} -> {spread:.1e}), base area {:+.2e}, volume {:+.2e}, quality {:.3} -> {:.3}",
+        line0.len(),
+        line1.len(),
+        radius0 / R,
+        radius / R,
+        area / area0 - 1.0,
+        volume / volume0 - 1.0,
+        r.quality_before,
+        r.quality_after,
+    );
+    assert_eq!(line1.len(), 4 * ring, "the contact line is the square ring");
+    assert!(
+        spread0 > 1e-2 && spread < 1e-9,
+        "the ring lies on a circle: {spread0:e} to {spread:e}"
+    );
+    assert!(
+        (radius / radius0 - 1.0).abs() < 2e-2,
+        "contact line radius {radius:e} against {radius0:e}"
+    );
+    assert!((area / area0 - 1.0).abs() < 3e-2, "base area {area:e} against {area0:e}");
+    assert!((volume / volume0 - 1.0).abs() < 1e-6, "volume {volume:e} against {volume0:e}");
+    assert!(r.quality_after > r.quality_before && r.quality_before == crushed, "{r:?}");
     assert!(((s.total_mass_kg() - mass0) / mass0).abs() < 1e-12);
 }
 

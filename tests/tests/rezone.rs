@@ -186,3 +186,66 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     );
     assert!(after[c("liquid.min_scaled_jacobian")] > 0.2);
 }
+
+/// A hydrophobic drop's base stays within the cube's bottom face and never
+/// asks for a side row; where a rezone leaves its mesh tangling, its contact
+/// line goes to one of the bottom face's square rings instead. The 120
+/// degree scene on a coarse drop (divisions [6, 3], the automatic step)
+/// relays to a ring at about 72 ps (measured: the mesh from 0.167 to
+/// 0.594, at 138 degrees), over iceoryx2 as in one process bit for bit,
+/// with the volume and the contact radius kept across the relay's step
+/// (measured in the message below), and its mesh stays above the tangling
+/// warning to 120 ps.
+#[test]
+fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
+    let d = scratch("ring-relay");
+    let text = std::fs::read_to_string(repo().join("scenes/equilibrium-120.toml")).unwrap();
+    assert!(
+        text.contains("rezone_contact_line = \"relay\""),
+        "the scene relays its contact line"
+    );
+    let edits = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
+    let mut scene_text = text.clone();
+    for (from, to) in edits {
+        assert!(scene_text.contains(from), "the scene changed: {from}");
+        scene_text = scene_text.replacen(from, to, 1);
+    }
+    let scene = d.join("ring.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    let args = ["--end-time", "1.2e-10", "--record-every", "1"];
+    let ipc = d.join("ipc");
+    run_scene(&scene, &ipc, &[&args[..], &["--run-id", &run_id("ring")]].concat());
+    let mem = d.join("mem");
+    run_scene(&scene, &mem, &[&args[..], &["--in-process"]].concat());
+    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "ring-relayed drop");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["liquid_mesh"]["relays"].as_u64() >= Some(1), "{summary}");
+    assert_eq!(summary["liquid_mesh"]["relay_rows"], 0, "no side row: {summary}");
+    let (h, rows) = observables_csv(&mem);
+    let c = |n: &str| column(&h, n);
+    let first = rows
+        .iter()
+        .position(|r| r[c("liquid.relays")] >= 1.0)
+        .expect("a step after the relay");
+    let (before, after) = (&rows[first - 1], &rows[first]);
+    let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
+    eprintln!(
+        "ring relay at {:.2} ps: volume {:.1e}, contact radius {:.1e}, quality {:.3} -> {:.3}, angle {:.1}",
+        after[c("time_s")] * 1e12,
+        rel("liquid.volume_m3"),
+        rel("liquid.contact_radius_m"),
+        before[c("liquid.min_scaled_jacobian")],
+        after[c("liquid.min_scaled_jacobian")],
+        after[c("liquid.contact_angle_deg")]
+    );
+    assert!(before[c("liquid.min_scaled_jacobian")] < 0.2);
+    assert!(after[c("liquid.min_scaled_jacobian")] > 0.4);
+    assert!(rel("liquid.volume_m3") < 1e-3, "volume moved by {:e}", rel("liquid.volume_m3"));
+    assert!(
+        rel("liquid.contact_radius_m") < 3e-2,
+        "contact radius moved by {:e}",
+        rel("liquid.contact_radius_m")
+    );
+    let worst_after = rows[first..].iter().map(|r| r[c("liquid.min_scaled_jacobian")]).fold(1.0, f64::min);
+    assert!(worst_after > 0.2, "the mesh after the relay: {worst_after}");
+}
