@@ -352,12 +352,17 @@ impl RezonePolicy {
         }
         let mut reached = if r.accepted { r.quality_after } else { q };
         let mut report = r;
-        // A base within the bottom face (a hydrophobic drop) never asks for
-        // a side row: where the rezone leaves its mesh tangling, its line
-        // goes to one of the face's square rings instead (`crate::relay`).
-        if let (Some(0), Some(cube)) = (self.relay_rows, cube) {
+        // Where the rezone leaves the mesh tangling, the line is laid again:
+        // a base within the bottom face (a hydrophobic drop, which never
+        // asks for a side row) on one of the face's square rings, a relayed
+        // one on its rows (`crate::relay`); taken where the mesh is fairer.
+        if let (Some(rows_now), Some(cube)) = (self.relay_rows, cube) {
             if reached < LAID_MIN_QUALITY {
-                let ring = solver.relay_contact_line_to_ring(cube, Self::ring_to_lay(solver, cube), self.smoothing);
+                let ring = if rows_now == 0 {
+                    solver.relay_contact_line_to_ring(cube, Self::ring_to_lay(solver, cube), self.smoothing)
+                } else {
+                    solver.relay_contact_line_again(cube, rows_now, self.smoothing)
+                };
                 if ring.accepted {
                     self.relays += 1;
                     self.energy_change_j += ring.kinetic_energy_change_j + ring.stored_energy_change_j;

@@ -60,6 +60,12 @@
 //! of `4 ring` nodes laid round, the face inside each corner opens to about
 //! `180 - 90 / ring` degrees.
 //!
+//! A relayed base's mesh tangles too, where its line's nodes have drifted
+//! off the round line (the 120 degree drop on the plate, one side row, by
+//! 220 ps). Where a rezone leaves it below the warning, the same rows are
+//! relayed again ([`LiquidSolver::relay_contact_line_again`]), taken only
+//! where that is fairer.
+//!
 //! On the default spreading drop (README *Relaying the contact line*) the
 //! base is then laid with faces of the free surface's size (0.7-0.8 nm²
 //! against 5-7 nm² stretched) and the mesh stays fairer (smallest scaled
@@ -238,14 +244,7 @@ impl CubeSphereRows {
     /// `n` on the face's edge, beyond it on the side rows); None without a
     /// base.
     pub fn ring_reached(&self, faces: &[Quad], base: &[bool]) -> Option<i64> {
-        let levels = self.levels(self.bottom(faces, base)?);
-        faces
-            .iter()
-            .zip(base)
-            .filter(|(_, &b)| b)
-            .map(|(f, _)| f.nodes.iter().map(|&a| levels[a].unwrap_or(i64::MAX)).max().unwrap_or(0))
-            .max()
-            .map(|l| l.saturating_add(self.n))
+        self.level_reached(faces, base).map(|l| l.saturating_add(self.n))
     }
 
     /// The square ring of the bottom face (of `n`'s parity, 0 to `n`: the
@@ -265,6 +264,12 @@ impl CubeSphereRows {
     /// below it), in rows above the bottom face; negative while it lies on
     /// the bottom face; None without a base.
     pub fn rows_reached(&self, faces: &[Quad], base: &[bool]) -> Option<i64> {
+        self.level_reached(faces, base).map(|l| l.div_euclid(2))
+    }
+
+    /// The highest level ([`Self::levels`]) of the `base` faces' nodes;
+    /// None without a base.
+    fn level_reached(&self, faces: &[Quad], base: &[bool]) -> Option<i64> {
         let levels = self.levels(self.bottom(faces, base)?);
         faces
             .iter()
@@ -272,7 +277,6 @@ impl CubeSphereRows {
             .filter(|(_, &b)| b)
             .map(|(f, _)| f.nodes.iter().map(|&a| levels[a].unwrap_or(i64::MAX)).max().unwrap_or(0))
             .max()
-            .map(|l| l.div_euclid(2))
     }
 }
 
@@ -356,6 +360,16 @@ impl LiquidSolver {
         let edge = (ring > 0 && ring <= n && (n - ring).is_multiple_of(2)).then(|| ring as i64 - n as i64);
         let before = self.min_scaled_jacobian();
         self.relay_to_level(cube, edge, smoothing, |after| after > before, 0)
+    }
+
+    /// Re-lays the surface on the `rows` side rows the base already holds
+    /// (a relay to the same rows: the line's nodes back onto the fitted
+    /// line, the base and free surface smoothed), taken only where it raises
+    /// the smallest scaled Jacobian.
+    pub fn relay_contact_line_again(&mut self, cube: &CubeSphereRows, rows: usize, smoothing: RezoneSmoothing) -> RezoneReport {
+        let edge = (rows > 0).then_some(2 * rows as i64);
+        let before = self.min_scaled_jacobian();
+        self.relay_to_level(cube, edge, smoothing, |after| after > before, rows)
     }
 
     /// The relay whose contact line is the surface level `edge`

@@ -229,17 +229,41 @@ fn flattened_onto(n: usize, zc: f64) -> (LiquidSolver, f64) {
     }
     s.restore(st).unwrap();
     let x = s.positions().to_vec();
-    let on_plane = |p: &Vec3| (p.z - zc).abs() < 1e-12 * R;
     let wetting: Vec<FaceWetting> = s
         .surface_faces()
         .iter()
         .map(|f| FaceWetting {
-            w: if f.nodes.iter().all(|&a| on_plane(&x[a])) { 1.0 } else { 0.0 },
+            w: if f.nodes.iter().all(|&a| on_plane(&x[a], zc)) { 1.0 } else { 0.0 },
             dw_dc: Vec3::zeros(),
         })
         .collect();
     s.set_face_wetting(&wetting).unwrap();
     (s, zc)
+}
+
+/// Whether `p` lies on the plane z = `zc` (to rounding of R).
+fn on_plane(p: &Vec3, zc: f64) -> bool {
+    (p.z - zc).abs() < 1e-12 * R
+}
+
+/// The area of the `faces` that lie on the plane z = `zc` at positions `x`, m².
+fn base_area(faces: &[fem::Quad], zc: f64, x: &[Vec3]) -> f64 {
+    faces
+        .iter()
+        .filter(|f| f.nodes.iter().all(|&a| on_plane(&x[a], zc)))
+        .map(|f| fem::surface::quad_area(&f.nodes.map(|a| x[a])))
+        .sum()
+}
+
+/// The contact line on the plane z = `zc`: the nodes on it of a face off it, ascending.
+fn line_nodes(faces: &[fem::Quad], zc: f64, x: &[Vec3]) -> Vec<usize> {
+    let mut on = vec![false; x.len()];
+    for f in faces.iter().filter(|f| !f.nodes.iter().all(|&a| on_plane(&x[a], zc))) {
+        for &a in f.nodes.iter().filter(|&&a| on_plane(&x[a], zc)) {
+            on[a] = true;
+        }
+    }
+    (0..x.len()).filter(|&a| on[a]).collect()
 }
 
 /// A relay (`liquid_solver::relay`) re-lays the surface of a drop flattened
@@ -252,27 +276,11 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
     let n = 6;
     let (mut s, zc) = flattened_drop(n);
     let x = s.positions().to_vec();
-    let on_plane = |p: &Vec3| (p.z - zc).abs() < 1e-12 * R;
     let faces = s.surface_faces().to_vec();
-    let base_area = |x: &[Vec3]| -> f64 {
-        faces
-            .iter()
-            .filter(|f| f.nodes.iter().all(|&a| on_plane(&x[a])))
-            .map(|f| fem::surface::quad_area(&f.nodes.map(|a| x[a])))
-            .sum()
-    };
-    // The contact line: nodes on the plane with a neighbour off it; its mean radius.
+    let base_area = |x: &[Vec3]| base_area(&faces, zc, x);
+    // The contact line's nodes and their mean radius.
     let line_radius = |x: &[Vec3]| -> (usize, f64) {
-        let mut line = vec![false; x.len()];
-        for f in &faces {
-            let flat = f.nodes.iter().all(|&a| on_plane(&x[a]));
-            if !flat {
-                for &a in f.nodes.iter().filter(|&&a| on_plane(&x[a])) {
-                    line[a] = true;
-                }
-            }
-        }
-        let r: Vec<f64> = (0..x.len()).filter(|&a| line[a]).map(|a| x[a].x.hypot(x[a].y)).collect();
+        let r: Vec<f64> = line_nodes(&faces, zc, x).iter().map(|&a| x[a].x.hypot(x[a].y)).collect();
         (r.len(), r.iter().sum::<f64>() / r.len() as f64)
     };
     let (volume0, area0, mass0) = (enclosed_volume(&x, &faces), base_area(&x), s.total_mass_kg());
@@ -332,24 +340,9 @@ fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
     let n = 8;
     let (mut s, zc) = flattened_onto(n, -0.8 * R);
     let x = s.positions().to_vec();
-    let on_plane = |p: &Vec3| (p.z - zc).abs() < 1e-12 * R;
     let faces = s.surface_faces().to_vec();
-    let base_area = |x: &[Vec3]| -> f64 {
-        faces
-            .iter()
-            .filter(|f| f.nodes.iter().all(|&a| on_plane(&x[a])))
-            .map(|f| fem::surface::quad_area(&f.nodes.map(|a| x[a])))
-            .sum()
-    };
-    let line = |x: &[Vec3]| -> Vec<usize> {
-        let mut on = vec![false; x.len()];
-        for f in faces.iter().filter(|f| !f.nodes.iter().all(|&a| on_plane(&x[a]))) {
-            for &a in f.nodes.iter().filter(|&&a| on_plane(&x[a])) {
-                on[a] = true;
-            }
-        }
-        (0..x.len()).filter(|&a| on[a]).collect()
-    };
+    let base_area = |x: &[Vec3]| base_area(&faces, zc, x);
+    let line = |x: &[Vec3]| line_nodes(&faces, zc, x);
     let radii = |x: &[Vec3], nodes: &[usize]| -> Vec<f64> { nodes.iter().map(|&a| x[a].x.hypot(x[a].y)).collect() };
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (volume0, area0, mass0) = (enclosed_volume(&x, &faces), base_area(&x), s.total_mass_kg());

@@ -71,6 +71,47 @@ fn first_rezone_keeps_the_drop(out: &std::path::Path, rise: f64, volume: f64, ar
     );
 }
 
+/// `scenes/<name>` (a relaying scene) on a coarse drop (divisions [6, 3],
+/// the automatic step) to `end_s`, every step recorded, over iceoryx2 and in
+/// one process into `d`; the two recordings agree bit for bit. The
+/// in-process run's directory and what it printed.
+fn coarse_relayed_run(d: &std::path::Path, name: &str, end_s: &str, tag: &str) -> (std::path::PathBuf, String) {
+    let text = std::fs::read_to_string(repo().join("scenes").join(name)).unwrap();
+    for key in [
+        "rezone_below_quality = 0.5",
+        "rezone_smoothing = \"affine\"",
+        "rezone_contact_line = \"relay\"",
+    ] {
+        assert!(text.contains(key), "the scene relays its contact line: {key}");
+    }
+    let edits = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
+    let mut scene_text = text.clone();
+    for (from, to) in edits {
+        assert!(scene_text.contains(from), "the scene changed: {from}");
+        scene_text = scene_text.replacen(from, to, 1);
+    }
+    let scene = d.join(format!("{tag}.toml"));
+    std::fs::write(&scene, scene_text).unwrap();
+    let args = ["--end-time", end_s, "--record-every", "1"];
+    let ipc = d.join("ipc");
+    run_scene(&scene, &ipc, &[&args[..], &["--run-id", &run_id(tag)]].concat());
+    let mem = d.join("mem");
+    let printed = run_scene(&scene, &mem, &[&args[..], &["--in-process"]].concat());
+    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), tag);
+    (mem, printed)
+}
+
+/// The observables' header and the rows just before and at the first
+/// relay of the run in `out`.
+fn around_first_relay(out: &std::path::Path) -> (Vec<String>, Vec<f64>, Vec<f64>, usize) {
+    let (h, rows) = observables_csv(out);
+    let first = rows
+        .iter()
+        .position(|r| r[column(&h, "liquid.relays")] >= 1.0)
+        .expect("a step after the relay");
+    (h, rows[first - 1].clone(), rows[first].clone(), first)
+}
+
 #[test]
 fn rezoned_spreading_is_the_same_over_ipc_and_keeps_the_drop() {
     let d = scratch("rezone");
@@ -131,39 +172,13 @@ fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
 #[test]
 fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     let d = scratch("relay");
-    let text = std::fs::read_to_string(repo().join("scenes/equilibrium-50.toml")).unwrap();
-    for key in [
-        "rezone_below_quality = 0.5",
-        "rezone_smoothing = \"affine\"",
-        "rezone_contact_line = \"relay\"",
-    ] {
-        assert!(text.contains(key), "the scene relays its contact line: {key}");
-    }
-    let edits = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
-    let mut scene_text = text.clone();
-    for (from, to) in edits {
-        assert!(scene_text.contains(from), "the scene changed: {from}");
-        scene_text = scene_text.replacen(from, to, 1);
-    }
-    let scene = d.join("relay.toml");
-    std::fs::write(&scene, scene_text).unwrap();
-    let args = ["--end-time", "6.6e-11", "--record-every", "1"];
-    let ipc = d.join("ipc");
-    run_scene(&scene, &ipc, &[&args[..], &["--run-id", &run_id("relay")]].concat());
-    let mem = d.join("mem");
-    let printed = run_scene(&scene, &mem, &[&args[..], &["--in-process"]].concat());
+    let (mem, printed) = coarse_relayed_run(&d, "equilibrium-50.toml", "6.6e-11", "relay");
     assert!(printed.contains("relays of the contact line (base: 1 side rows)"), "{printed}");
-    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "relayed spreading");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["liquid_mesh"]["relays"], 1, "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 1, "{summary}");
-    let (h, rows) = observables_csv(&mem);
+    let (h, before, after, _) = around_first_relay(&mem);
     let c = |n: &str| column(&h, n);
-    let first = rows
-        .iter()
-        .position(|r| r[c("liquid.relays")] >= 1.0)
-        .expect("a step after the relay");
-    let (before, after) = (&rows[first - 1], &rows[first]);
     let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
     eprintln!(
         "relay at {:.2} ps: contact line {} -> {} edges, volume {:.1e}, contact radius {:.1e}, wetted area {:.1e}, quality {:.3} -> {:.3}",
@@ -199,35 +214,13 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
 #[test]
 fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
     let d = scratch("ring-relay");
-    let text = std::fs::read_to_string(repo().join("scenes/equilibrium-120.toml")).unwrap();
-    assert!(
-        text.contains("rezone_contact_line = \"relay\""),
-        "the scene relays its contact line"
-    );
-    let edits = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
-    let mut scene_text = text.clone();
-    for (from, to) in edits {
-        assert!(scene_text.contains(from), "the scene changed: {from}");
-        scene_text = scene_text.replacen(from, to, 1);
-    }
-    let scene = d.join("ring.toml");
-    std::fs::write(&scene, scene_text).unwrap();
-    let args = ["--end-time", "1.2e-10", "--record-every", "1"];
-    let ipc = d.join("ipc");
-    run_scene(&scene, &ipc, &[&args[..], &["--run-id", &run_id("ring")]].concat());
-    let mem = d.join("mem");
-    run_scene(&scene, &mem, &[&args[..], &["--in-process"]].concat());
-    assert_same_recordings(&ipc.join("recording.mcap"), &mem.join("recording.mcap"), "ring-relayed drop");
+    let (mem, _) = coarse_relayed_run(&d, "equilibrium-120.toml", "1.2e-10", "ring");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
     assert!(summary["liquid_mesh"]["relays"].as_u64() >= Some(1), "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 0, "no side row: {summary}");
-    let (h, rows) = observables_csv(&mem);
+    let (h, before, after, first) = around_first_relay(&mem);
+    let rows = observables_csv(&mem).1;
     let c = |n: &str| column(&h, n);
-    let first = rows
-        .iter()
-        .position(|r| r[c("liquid.relays")] >= 1.0)
-        .expect("a step after the relay");
-    let (before, after) = (&rows[first - 1], &rows[first]);
     let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
     eprintln!(
         "ring relay at {:.2} ps: volume {:.1e}, contact radius {:.1e}, quality {:.3} -> {:.3}, angle {:.1}",
