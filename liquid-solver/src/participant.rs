@@ -258,7 +258,9 @@ pub struct LiquidParticipant {
 /// threshold the mesh is rezoned. A rezone that leaves it below (or is
 /// refused) is not tried again until the quality has fallen by another
 /// [`REZONE_RETRY_DROP`], so a mesh that cannot be improved is not rezoned
-/// every step.
+/// every step. With the relay, a rezone that leaves the mesh below
+/// [`LAID_MIN_QUALITY`] is followed by a relay to a ring of the bottom face
+/// or to the rows the base holds, taken where fairer.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RezonePolicy {
     /// Rezone when the smallest scaled Jacobian falls below this.
@@ -275,7 +277,8 @@ pub struct RezonePolicy {
     /// With `liquid.rezone_contact_line = "relay"`: the side rows the base
     /// holds since the last relay (0 before the first).
     pub relay_rows: Option<usize>,
-    /// Relays taken.
+    /// Relays taken: to more side rows, to a ring of the bottom face, and
+    /// of a tangling mesh to the rows it holds.
     pub relays: u32,
     /// A refused relay is tried again only once the base's share of the
     /// surface area has passed this.
@@ -358,16 +361,16 @@ impl RezonePolicy {
         // one on its rows (`crate::relay`); taken where the mesh is fairer.
         if let (Some(rows_now), Some(cube)) = (self.relay_rows, cube) {
             if reached < LAID_MIN_QUALITY {
-                let ring = if rows_now == 0 {
+                let relaid = if rows_now == 0 {
                     solver.relay_contact_line_to_ring(cube, Self::ring_to_lay(solver, cube), self.smoothing)
                 } else {
                     solver.relay_contact_line_again(cube, rows_now, self.smoothing)
                 };
-                if ring.accepted {
+                if relaid.accepted {
                     self.relays += 1;
-                    self.energy_change_j += ring.kinetic_energy_change_j + ring.stored_energy_change_j;
-                    reached = ring.quality_after;
-                    report = ring;
+                    self.energy_change_j += relaid.kinetic_energy_change_j + relaid.stored_energy_change_j;
+                    reached = relaid.quality_after;
+                    report = relaid;
                 }
             }
         }
