@@ -361,11 +361,22 @@ impl RezonePolicy {
         // one on its rows (`crate::relay`); taken where the mesh is fairer.
         if let (Some(rows_now), Some(cube)) = (self.relay_rows, cube) {
             if reached < LAID_MIN_QUALITY {
-                let relaid = if rows_now == 0 {
-                    solver.relay_contact_line_to_ring(cube, Self::ring_to_lay(solver, cube), self.smoothing)
+                let (relaid, ring) = if rows_now == 0 {
+                    let ring = Self::ring_to_lay(solver, cube);
+                    (solver.relay_contact_line_to_ring(cube, ring, self.smoothing), ring)
                 } else {
-                    solver.relay_contact_line_again(cube, rows_now, self.smoothing)
+                    (solver.relay_contact_line_again(cube, rows_now, self.smoothing), 0)
                 };
+                // Why a tangling mesh stays as it is, or what lifted it.
+                tracing::info!(
+                    t_ps = solver.time_s() * 1e12,
+                    rows = rows_now,
+                    ring,
+                    accepted = relaid.accepted,
+                    quality_before = relaid.quality_before,
+                    quality_after = relaid.quality_after,
+                    "relay of a tangling mesh's contact line (ring 0 with no rows: its base reaches beyond the bottom face)"
+                );
                 if relaid.accepted {
                     self.relays += 1;
                     self.energy_change_j += relaid.kinetic_energy_change_j + relaid.stored_energy_change_j;
