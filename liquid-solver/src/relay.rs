@@ -345,8 +345,7 @@ impl LiquidSolver {
     /// the wetted faces reach beyond those rows, `rows` is 0, or the new
     /// mesh would invert an element.
     pub fn relay_contact_line(&mut self, cube: &CubeSphereRows, rows: usize, smoothing: RezoneSmoothing) -> RezoneReport {
-        let edge = (rows > 0).then_some(2 * rows as i64);
-        self.relay_to_level(cube, edge, smoothing, |_| true, rows)
+        self.relay_to_level(cube, (rows > 0).then_some(2 * rows as i64), smoothing, false, rows)
     }
 
     /// Re-lays the surface of a drop whose base lies within the bottom face
@@ -358,8 +357,7 @@ impl LiquidSolver {
     pub fn relay_contact_line_to_ring(&mut self, cube: &CubeSphereRows, ring: usize, smoothing: RezoneSmoothing) -> RezoneReport {
         let n = cube.divisions();
         let edge = (ring > 0 && ring <= n && (n - ring).is_multiple_of(2)).then(|| ring as i64 - n as i64);
-        let before = self.min_scaled_jacobian();
-        self.relay_to_level(cube, edge, smoothing, |after| after > before, 0)
+        self.relay_to_level(cube, edge, smoothing, true, 0)
     }
 
     /// Re-lays the surface on the `rows` side rows the base already holds
@@ -367,24 +365,23 @@ impl LiquidSolver {
     /// line, the base and free surface smoothed), taken only where it raises
     /// the smallest scaled Jacobian.
     pub fn relay_contact_line_again(&mut self, cube: &CubeSphereRows, rows: usize, smoothing: RezoneSmoothing) -> RezoneReport {
-        let edge = (rows > 0).then_some(2 * rows as i64);
-        let before = self.min_scaled_jacobian();
-        self.relay_to_level(cube, edge, smoothing, |after| after > before, rows)
+        self.relay_to_level(cube, (rows > 0).then_some(2 * rows as i64), smoothing, true, rows)
     }
 
     /// The relay whose contact line is the surface level `edge`
     /// ([`CubeSphereRows::levels`]; None: refused), taken where the new mesh
-    /// inverts nothing and `accept` takes its smallest scaled Jacobian;
-    /// `rows` is what the report names.
+    /// inverts nothing and, with `must_improve`, raises the smallest scaled
+    /// Jacobian; `rows` is what the report names.
     fn relay_to_level(
         &mut self,
         cube: &CubeSphereRows,
         edge: Option<i64>,
         smoothing: RezoneSmoothing,
-        accept: impl Fn(f64) -> bool + Copy,
+        must_improve: bool,
         rows: usize,
     ) -> RezoneReport {
         let quality_before = self.min_scaled_jacobian();
+        let accept = |after: f64| !must_improve || after > quality_before;
         let refused = RezoneReport {
             quality_before,
             quality_after: quality_before,
