@@ -101,15 +101,15 @@ fn coarse_relayed_run(d: &std::path::Path, name: &str, end_s: &str, tag: &str) -
     (mem, printed)
 }
 
-/// The observables' header and the rows just before and at the first
-/// relay of the run in `out`.
-fn around_first_relay(out: &std::path::Path) -> (Vec<String>, Vec<f64>, Vec<f64>, usize) {
+/// The observables of the run in `out` (header, rows) and the row of its
+/// first step after a relay (the row before it is the step before).
+fn first_relay(out: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>, usize) {
     let (h, rows) = observables_csv(out);
     let first = rows
         .iter()
         .position(|r| r[column(&h, "liquid.relays")] >= 1.0)
         .expect("a step after the relay");
-    (h, rows[first - 1].clone(), rows[first].clone(), first)
+    (h, rows, first)
 }
 
 #[test]
@@ -177,7 +177,8 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["liquid_mesh"]["relays"], 1, "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 1, "{summary}");
-    let (h, before, after, _) = around_first_relay(&mem);
+    let (h, rows, first) = first_relay(&mem);
+    let (before, after) = (&rows[first - 1], &rows[first]);
     let c = |n: &str| column(&h, n);
     let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
     eprintln!(
@@ -209,7 +210,7 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
 /// relays to a ring at about 72 ps (measured: the mesh from 0.167 to
 /// 0.594, at 138 degrees), over iceoryx2 as in one process bit for bit,
 /// with the volume and the contact radius kept across the relay's step
-/// (measured in the message below), and its mesh stays above the tangling
+/// (measured: 2.9e-5 and 2.9e-3), and its mesh stays above the tangling
 /// warning to 120 ps.
 #[test]
 fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
@@ -218,8 +219,8 @@ fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
     assert!(summary["liquid_mesh"]["relays"].as_u64() >= Some(1), "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 0, "no side row: {summary}");
-    let (h, before, after, first) = around_first_relay(&mem);
-    let rows = observables_csv(&mem).1;
+    let (h, rows, first) = first_relay(&mem);
+    let (before, after) = (&rows[first - 1], &rows[first]);
     let c = |n: &str| column(&h, n);
     let rel = |k: &str| (after[c(k)] - before[c(k)]).abs() / before[c(k)];
     eprintln!(
