@@ -58,7 +58,15 @@
 //! ([`LiquidSolver::relay_contact_line_to_ring`]) and taken only where it
 //! raises the smallest scaled Jacobian. Its corners are the price: on a ring
 //! of `4 ring` nodes laid round, the face inside each corner opens to about
-//! `180 - 90 / ring` degrees.
+//! `180 - 90 / ring` degrees, and a hexahedron's corner scaled Jacobian is
+//! at most the sine of its face's angle (0.195 at ring 8, 0.156 at ring 10).
+//! So each corner goes out from the line along the bisector of its two
+//! neighbours on it until that face's angle is [`RING_CORNER_ANGLE_DEG`]
+//! (rings of 4 and more: ring 2 opens them to 135 degrees only):
+//! four bumps of a few per cent of the radius on the line, which the flow
+//! then rounds. Laid round, the rings held the mesh below the tangling
+//! warning they were laid to lift (the 120 degree drop's at 0.1-0.2) or
+//! inverted an element (the 5 µm drop's ring 8).
 //!
 //! A relayed base's mesh tangles too, where its line's nodes have drifted
 //! off the round line (the 120 degree drop on the plate, one side row, by
@@ -73,8 +81,8 @@
 //! 1 %. Before the columns were laid, the bulk substeps were 2-3 times
 //! shorter, as the rows handed to the base turn the sphere's radial shell
 //! layers upright. The
-//! 5 µm drop tangles before its base holds the first row, so no relay
-//! reaches it.
+//! 5 µm drop tangles before its base holds the first row; its base, within
+//! the bottom face, is relayed to a ring.
 
 use crate::rezone::{
     surface_neighbours, volume_neighbours, Motion, OldSurface, RezoneReport, RezoneSmoothing, ShellColumns, SWEEP_TOLERANCE,
@@ -92,6 +100,13 @@ pub const LINE_FOURIER_MODES: usize = 4;
 /// A face is on the base when it is at least this wetted (the contact
 /// line's rule, `crate::contact`).
 pub const BASE_WETTED_FRACTION: f64 = 0.5;
+
+/// A ring relay lays the ring's corners out from the round line until the
+/// face inside each corner opens to this, degrees, where laid on the line
+/// it would be `180 - 90 / ring` (a hexahedron's corner scaled Jacobian is
+/// at most the sine of its face's angle: 0.195 at ring 8 on the line, 0.5
+/// here).
+pub const RING_CORNER_ANGLE_DEG: f64 = 150.0;
 
 /// The free surface's sweeps put nodes back onto the old surface every
 /// this many sweeps (in between they slide in their tangent planes).
@@ -207,6 +222,18 @@ impl CubeSphereRows {
                 })
             })
             .collect()
+    }
+
+    /// Whether surface node `a` is a corner of one of `bottom`'s square
+    /// rings (both of its coordinates across the face as far from the
+    /// face's centre; not the centre itself).
+    pub fn is_ring_corner(&self, a: usize, bottom: BottomFace) -> bool {
+        let (t1, t2) = ((bottom.axis + 1) % 3, (bottom.axis + 2) % 3);
+        self.lattice[a].is_some_and(|l| {
+            let u = if bottom.negative { l[bottom.axis] } else { self.n - l[bottom.axis] };
+            let (d1, d2) = ((2 * l[t1] - self.n).abs(), (2 * l[t2] - self.n).abs());
+            u == 0 && d1 == d2 && d1 > 0
+        })
     }
 
     /// The reference azimuth of each node about `bottom`'s axis, rad, in
@@ -352,7 +379,8 @@ impl LiquidSolver {
     /// (a hydrophobic drop, which never asks for a side row) so that its
     /// contact line is the bottom face's square ring `ring` (module docs):
     /// the ring holds `ring²` of the face's `n²` faces, `ring` of `n`'s
-    /// parity and at most `n` (the face's edge). Taken only where it raises
+    /// parity and at most `n` (the face's edge); its corners are laid out
+    /// from the line to [`RING_CORNER_ANGLE_DEG`]. Taken only where it raises
     /// the smallest scaled Jacobian, else refused as [`Self::relay_contact_line`].
     pub fn relay_contact_line_to_ring(&mut self, cube: &CubeSphereRows, ring: usize, smoothing: RezoneSmoothing) -> RezoneReport {
         let n = cube.divisions();
@@ -512,6 +540,25 @@ impl LiquidSolver {
             let l = level[a].expect("a base node is on the surface");
             let r = line.radius(azimuth[a]) * (l + cube.n) as f64 / (edge + cube.n) as f64;
             uv[a] = [r * azimuth[a].cos(), r * azimuth[a].sin()];
+        }
+        // A square ring laid round opens the face inside each of its corners
+        // to nearly a straight angle: the corner goes out along the bisector
+        // of its two neighbours on the line until that angle is
+        // RING_CORNER_ANGLE_DEG, never in.
+        if edge <= 0 {
+            let half = (RING_CORNER_ANGLE_DEG.to_radians() / 2.0).tan();
+            for a in (0..n).filter(|&a| level[a] == Some(edge) && cube.is_ring_corner(a, bottom)) {
+                let ends: Vec<usize> = surface_nb[a].iter().copied().filter(|&b| level[b] == Some(edge)).collect();
+                if let [p, q] = ends[..] {
+                    let mid = [(uv[p][0] + uv[q][0]) / 2.0, (uv[p][1] + uv[q][1]) / 2.0];
+                    let chord = (uv[p][0] - uv[q][0]).hypot(uv[p][1] - uv[q][1]) / 2.0;
+                    let out = mid[0].hypot(mid[1]);
+                    let r = out + chord / half;
+                    if out > 0.0 && r > uv[a][0].hypot(uv[a][1]) {
+                        uv[a] = [mid[0] / out * r, mid[1] / out * r];
+                    }
+                }
+            }
         }
         for _ in 0..crate::rezone::MAX_SWEEPS {
             let mut change: f64 = 0.0;

@@ -332,8 +332,10 @@ fn a_relay_hands_the_contact_line_to_a_row_and_keeps_the_shape() {
 /// that lies within the bottom face (a drop flattened onto a plane at
 /// z = -0.8 R, as a hydrophobic drop rests) on one of the face's square
 /// rings: the line becomes the ring's `4 ring` nodes on the old line's
-/// radius, the base stays on the plane with its area, volume and mass, and
-/// the mesh is fairer. A ring the base reaches beyond is refused.
+/// radius but for the ring's four corners, laid out from it until the face
+/// inside each opens to `RING_CORNER_ANGLE_DEG`; the base stays on the
+/// plane with its area, volume and mass, and the mesh is fairer. A ring the
+/// base reaches beyond is refused.
 #[test]
 fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
     use liquid_solver::relay::CubeSphereRows;
@@ -396,21 +398,44 @@ fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
     assert!(r.accepted, "{r:?}");
     let y = s.positions().to_vec();
     let line1 = line(&y);
-    let r1 = radii(&y, &line1);
+    let bottom = cube.bottom(&faces, &s.base_faces()).unwrap();
+    let (corners, round): (Vec<usize>, Vec<usize>) = line1.iter().partition(|&&a| cube.is_ring_corner(a, bottom));
+    let r1 = radii(&y, &round);
     let radius = mean(&r1);
     let spread = r1.iter().fold(0.0f64, |m, &v| m.max((v / radius - 1.0).abs()));
+    // The angle inside each corner, between its two neighbours on the line.
+    let corner_angles: Vec<f64> = corners
+        .iter()
+        .map(|&c| {
+            let ends: Vec<usize> = line1
+                .iter()
+                .copied()
+                .filter(|&b| {
+                    faces
+                        .iter()
+                        .any(|f| (0..4).any(|i| f.nodes[i] == c && (f.nodes[(i + 1) % 4] == b || f.nodes[(i + 3) % 4] == b)))
+                })
+                .collect();
+            assert_eq!(ends.len(), 2, "a corner has two neighbours on the line");
+            let (p, q) = (y[ends[0]] - y[c], y[ends[1]] - y[c]);
+            p.angle(&q).to_degrees()
+        })
+        .collect();
+    let out = radii(&y, &corners).iter().fold(f64::INFINITY, |m, &v| m.min(v)) / radius - 1.0;
     let volume = enclosed_volume(&y, &faces);
     let area = base_area(&y);
     // Measured: ring 6 (the base reaches it; its share asks for 4), 24 line
-    // nodes on a square (spread 0.18) to 24 on a circle (3e-16) of the
-    // same mean radius, 0.5066 R; base area +5.1e-3, volume +3.4e-10,
-    // quality 0.004 to 0.215.
+    // nodes on a square (spread 0.18) to 20 on a circle (3e-16) of the
+    // same mean radius, 0.5066 R, and the 4 corners 3.5 % outside it at
+    // 150 degrees (on the circle: 165); base area +1.5e-2, volume +3.4e-10,
+    // quality 0.004 to 0.463 (0.215 with the corners on the circle).
     eprintln!(
-        "ring {ring} (reached {reached}, by share {by_share}): line nodes {} -> {}, radius {:.4} -> {:.4} R (spread {spread0:.1e} -> {spread:.1e}), base area {:+.2e}, volume {:+.2e}, quality {:.3} -> {:.3}",
+        "ring {ring} (reached {reached}, by share {by_share}): line nodes {} -> {}, radius {:.4} -> {:.4} R (spread {spread0:.1e} -> {spread:.1e}), corners {:+.2e} out at {corner_angles:.3?} deg, base area {:+.2e}, volume {:+.2e}, quality {:.3} -> {:.3}",
         line0.len(),
         line1.len(),
         radius0 / R,
         radius / R,
+        out,
         area / area0 - 1.0,
         volume / volume0 - 1.0,
         r.quality_before,
@@ -419,7 +444,15 @@ fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
     assert_eq!(line1.len(), 4 * ring, "the contact line is the square ring");
     assert!(
         spread0 > 1e-2 && spread < 1e-9,
-        "the ring lies on a circle: {spread0:e} to {spread:e}"
+        "the ring but its corners lies on a circle: {spread0:e} to {spread:e}"
+    );
+    assert!(
+        corners.len() == 4
+            && out > 0.0
+            && corner_angles
+                .iter()
+                .all(|a| (a - liquid_solver::relay::RING_CORNER_ANGLE_DEG).abs() < 1e-6),
+        "the ring's corners lie outside the circle, at the corner angle: {out:e}, {corner_angles:?}"
     );
     assert!(
         (radius / radius0 - 1.0).abs() < 2e-2,
@@ -427,7 +460,7 @@ fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
     );
     assert!((area / area0 - 1.0).abs() < 3e-2, "base area {area:e} against {area0:e}");
     assert!((volume / volume0 - 1.0).abs() < 1e-6, "volume {volume:e} against {volume0:e}");
-    assert!(r.quality_after > r.quality_before && r.quality_before == crushed, "{r:?}");
+    assert!(r.quality_after > 0.4 && r.quality_before == crushed, "{r:?}");
     assert!(((s.total_mass_kg() - mass0) / mass0).abs() < 1e-12);
 }
 

@@ -1,7 +1,8 @@
-//! The 50 degree drop at rest on the rigid plate, as the user runs it
-//! (`scenes/equilibrium-50.toml`: mesh 1, its contact line relayed through
-//! the mesh, 300 ps; 15 000 steps, four to six minutes on two cores, so
-//! ignored by default). Run it with
+//! The 50 and 120 degree drops at rest on the rigid plate, as the user runs
+//! them (`scenes/equilibrium-50.toml`: mesh 1, its contact line relayed
+//! through the mesh, 300 ps; 15 000 steps, four to six minutes on two
+//! cores; `scenes/equilibrium-120.toml`: 1 ns, 50 000 steps, about ten
+//! minutes; so ignored by default). Run them with
 //!
 //! ```text
 //! cargo test --release -p tests --test equilibrium -- --ignored
@@ -14,6 +15,8 @@
 //! that the drop rests (kinetic energy and contact radius over the last
 //! 50 ps). Against the cap the model's own line tension predicts (51.86
 //! degrees for this volume) it reads -0.95 degrees, held to 1.5.
+//!
+//! The 120 degree drop is held to the figures of README *The 120° drop*.
 
 use tests::*;
 
@@ -75,4 +78,56 @@ fn the_50_degree_drop_rests_on_its_cap() {
     println!("from 250 ps: kinetic energy up to {kinetic:.2e} J, contact radius within {spread:.2e}");
     assert!(kinetic < 1e-21, "kinetic energy {kinetic:e} J");
     assert!(spread < 5e-3, "contact radius moves by {spread:e}");
+}
+
+/// `scenes/equilibrium-120.toml` to 1 ns: its base, within the cube's
+/// bottom face, relayed to the face's square rings with their corners laid
+/// out from the line (`liquid_solver::relay::RING_CORNER_ANGLE_DEG`).
+/// Measured at 1 ns: 122.25 degrees (+2.25), base radius -2.5 %, apex
+/// +1.7 % against the 120 degree cap of its volume; from 300 ps on the
+/// angle within 120.17-122.46 degrees (mean 121.64); 10 ring relays, no
+/// side row, the mesh never below 0.155. With the corners on the line it
+/// read +3.75 degrees, -4.6 % and +2.9 %, and its mesh fell to 0.114.
+#[test]
+#[ignore = "the 120 degree equilibrium scene in full: 50 000 steps (ten minutes)"]
+fn the_120_degree_drop_rests_near_its_cap() {
+    let d = scratch("equilibrium-120");
+    let out = d.join("run");
+    run_scene(
+        &repo().join("scenes/equilibrium-120.toml"),
+        &out,
+        &["--in-process", "--threads", "2"],
+    );
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let w = &s["wetting"];
+    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
+    let mesh = &s["liquid_mesh"];
+    println!(
+        "angle {:.3} deg ({:+.3}), base radius {:+.2} %, apex {:+.2} %; {mesh}",
+        f("contact_angle_deg"),
+        f("angle_error_deg"),
+        100.0 * f("base_radius_error_rel"),
+        100.0 * f("apex_height_error_rel")
+    );
+    assert_eq!(f("target_angle_deg"), 120.0);
+    assert!(f("angle_error_deg").abs() < 2.5, "{w}");
+    assert!(f("base_radius_error_rel").abs() < 0.03, "{w}");
+    assert!(f("apex_height_error_rel").abs() < 0.025, "{w}");
+    assert!(mesh["folded_from_s"].is_null() && mesh["relay_rows"] == 0, "{mesh}");
+    assert!(mesh["relays"].as_u64().unwrap_or(0) >= 5, "{mesh}");
+    assert!(mesh["min_scaled_jacobian"].as_f64().unwrap_or(0.0) > 0.12, "{mesh}");
+    let (h, rows) = observables_csv(&out);
+    let c = |n: &str| column(&h, n);
+    let late: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[c("time_s")] >= 3e-10 - 1e-15)
+        .map(|r| r[c("liquid.contact_angle_deg")])
+        .collect();
+    let (low, high) = late
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &a| (l.min(a), h.max(a)));
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    println!("from 300 ps: angle {low:.2} to {high:.2} deg, mean {mean:.2}");
+    assert!(late.len() >= 10 && low > 119.5 && high < 123.0, "{low} to {high}");
+    assert!((mean - 120.0).abs() < 2.0, "mean angle {mean}");
 }

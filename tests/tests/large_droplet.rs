@@ -86,3 +86,38 @@ fn a_folded_corner_stops_the_run_when_the_scene_asks() {
     let (_, closed) = read_mcap(&out.join("recording.mcap"));
     assert!(closed, "the recording was not closed");
 }
+
+/// The scene with the 5 nm scenes' relay keys (`rezone_below_quality =
+/// 0.5`, `rezone_smoothing = "affine"`, `rezone_contact_line = "relay"`)
+/// and `stop_when_folded`, to 0.3 us: where the rezones leave the mesh
+/// below the tangling warning (0.2636 us, 0.173), its base, within the
+/// bottom face, is relayed to ring 8 with the ring's corners laid out from
+/// the round line (`liquid_solver::relay::RING_CORNER_ANGLE_DEG`), which
+/// lifts it to 0.201, and the rezones after it keep it fair (measured
+/// 0.319 at 0.3 us; to 1 us the run never folds, README *The micrometre
+/// droplet*). With the corners left on the line that relay would invert
+/// an element and is refused: no relay, 0.12 by 0.29 us, a fold at 0.37 us.
+#[test]
+fn the_micrometre_drop_relayed_to_a_ring_keeps_its_mesh() {
+    let d = scratch("large-droplet-relay");
+    let out = d.join("run");
+    let text = std::fs::read_to_string(repo().join("scenes/large-droplet.toml")).unwrap();
+    let keys = "rezone_below_quality = 0.5\nrezone_smoothing = \"affine\"\nrezone_contact_line = \"relay\"\nstop_when_folded = true";
+    let text = text.replacen("bulk_modulus_pa = 2.2e9", &format!("bulk_modulus_pa = 2.2e9\n{keys}"), 1);
+    assert!(text.contains("rezone_contact_line"), "the scene's [liquid] changed");
+    let scene = d.join("large-droplet-relay.toml");
+    std::fs::write(&scene, text).unwrap();
+    run_scene(&scene, &out, &["--in-process", "--end-time", "3e-7", "--record-every", "10"]);
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let mesh = &summary["liquid_mesh"];
+    let (header, rows) = observables_csv(&out);
+    let last = rows.last().unwrap();
+    let (quality, t) = (last[column(&header, "liquid.min_scaled_jacobian")], last[column(&header, "time_s")]);
+    println!(
+        "{} relays, {} rezones, smallest scaled Jacobian {quality:.3} at {t:.4e} s; {mesh}",
+        mesh["relays"], mesh["rezones"]
+    );
+    assert_eq!(mesh["relays"], 1, "one ring relay: {mesh}");
+    assert!(mesh["folded_from_s"].is_null() && summary["interrupted"].is_null(), "{summary}");
+    assert!(quality > 0.25, "the relayed mesh stays fair: {quality}");
+}
