@@ -20,13 +20,13 @@
 
 use tests::*;
 
-#[test]
-#[ignore = "the 50 degree equilibrium scene in full: 15 000 steps (minutes)"]
-fn the_50_degree_drop_rests_on_its_cap() {
-    let d = scratch("equilibrium-50");
-    let out = d.join("run");
+/// Runs `scenes/<stem>.toml` as the user does (in one process, two
+/// threads) and prints its figures against the cap; its output directory
+/// and `summary.json`.
+fn rest_on_the_plate(stem: &str) -> (std::path::PathBuf, serde_json::Value) {
+    let out = scratch(stem).join("run");
     run_scene(
-        &repo().join("scenes/equilibrium-50.toml"),
+        &repo().join(format!("scenes/{stem}.toml")),
         &out,
         &["--in-process", "--threads", "2"],
     );
@@ -42,6 +42,15 @@ fn the_50_degree_drop_rests_on_its_cap() {
         f("apex_height_m"),
         100.0 * f("apex_height_error_rel")
     );
+    (out, s)
+}
+
+#[test]
+#[ignore = "the 50 degree equilibrium scene in full: 15 000 steps (minutes)"]
+fn the_50_degree_drop_rests_on_its_cap() {
+    let (out, s) = rest_on_the_plate("equilibrium-50");
+    let w = &s["wetting"];
+    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
     assert_eq!(f("target_angle_deg"), 50.0);
     // Measured: +0.91 degrees, +0.78 % and +2.78 % (with the shell's
     // columns laid at rezones and relays; +0.18 degrees, +1.21 % and +1.56 %
@@ -91,24 +100,11 @@ fn the_50_degree_drop_rests_on_its_cap() {
 #[test]
 #[ignore = "the 120 degree equilibrium scene in full: 50 000 steps (ten minutes)"]
 fn the_120_degree_drop_rests_near_its_cap() {
-    let d = scratch("equilibrium-120");
-    let out = d.join("run");
-    run_scene(
-        &repo().join("scenes/equilibrium-120.toml"),
-        &out,
-        &["--in-process", "--threads", "2"],
-    );
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (out, s) = rest_on_the_plate("equilibrium-120");
     let w = &s["wetting"];
     let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
     let mesh = &s["liquid_mesh"];
-    println!(
-        "angle {:.3} deg ({:+.3}), base radius {:+.2} %, apex {:+.2} %; {mesh}",
-        f("contact_angle_deg"),
-        f("angle_error_deg"),
-        100.0 * f("base_radius_error_rel"),
-        100.0 * f("apex_height_error_rel")
-    );
+    println!("{mesh}");
     assert_eq!(f("target_angle_deg"), 120.0);
     assert!(f("angle_error_deg").abs() < 2.5, "{w}");
     assert!(f("base_radius_error_rel").abs() < 0.03, "{w}");
