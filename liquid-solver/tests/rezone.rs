@@ -425,7 +425,7 @@ fn a_ring_relay_lays_a_base_within_the_bottom_face_on_a_square_ring() {
     let volume = enclosed_volume(&y, &faces);
     let area = base_area(&y);
     // Measured: ring 6 (the base reaches it; its share asks for 4), 24 line
-    // nodes on a square (spread 0.18) to 20 on a circle (3e-16) of the
+    // nodes on a square (spread 0.18) to 20 on a circle (4e-16) of the
     // same mean radius, 0.5066 R, and the 4 corners 3.5 % outside it at
     // 150 degrees (on the circle: 165); base area +1.5e-2, volume +3.4e-10,
     // quality 0.004 to 0.463 (0.215 with the corners on the circle).

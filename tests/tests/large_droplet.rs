@@ -94,8 +94,8 @@ fn a_folded_corner_stops_the_run_when_the_scene_asks() {
 /// bottom face, is relayed to ring 8 with the ring's corners laid out from
 /// the round line (`liquid_solver::relay::RING_CORNER_ANGLE_DEG`), which
 /// lifts it to 0.201, and the rezones after it keep it fair (measured
-/// 0.319 at 0.3 us; to 1 us the run never folds, README *The micrometre
-/// droplet*). With the corners left on the line that relay would invert
+/// 0.329 at 0.3 us, every tenth step recorded; to 1 us the run never
+/// folds, README *The micrometre droplet*). With the corners left on the line that relay would invert
 /// an element and is refused: no relay, 0.12 by 0.29 us, a fold at 0.37 us.
 #[test]
 fn the_micrometre_drop_relayed_to_a_ring_keeps_its_mesh() {
