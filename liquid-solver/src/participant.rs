@@ -375,7 +375,7 @@ impl RezonePolicy {
                     accepted = relaid.accepted,
                     quality_before = relaid.quality_before,
                     quality_after = relaid.quality_after,
-                    "relay of a tangling mesh's contact line (ring 0 with no rows: its base reaches beyond the bottom face)"
+                    "relay of a tangling mesh's contact line (rows: the side rows laid again, 0 for a ring relay; ring: the bottom face's ring laid, 0 where the base reaches beyond the face, which refuses it)"
                 );
                 if relaid.accepted {
                     self.relays += 1;

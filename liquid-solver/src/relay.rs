@@ -44,7 +44,8 @@
 //! large ([`CubeSphereRows::rows_for_share`]). A relay only adds rows (a
 //! receding line is not handed back) and needs at least one, so that the
 //! loop lies on the side faces and not on the bottom face's square rings,
-//! whose corners would be straight angles on a round line.
+//! whose corners would be straight angles on a round line (the ring relay
+//! below, for a base that never reaches a side row, lays them out).
 //!
 //! A hydrophobic drop's base stays within the bottom face (at 120 degrees the
 //! cap's base is 0.2 of its surface, the bottom face 1/6 of the faces) and

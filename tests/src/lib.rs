@@ -246,6 +246,14 @@ pub fn fake_scene() -> PathBuf {
     repo().join("scenes/coupling-fake.toml")
 }
 
+/// A run's `summary.json` in `out`, parsed (panics naming the path where it
+/// is missing or not JSON).
+pub fn read_summary(out: &Path) -> serde_json::Value {
+    let path = out.join("summary.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 /// The columns of a run's `observables.csv` (header names) and its rows.
 pub fn observables_csv(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(out.join("observables.csv")).expect("observables.csv");

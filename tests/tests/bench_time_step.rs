@@ -38,7 +38,7 @@ fn spreading(scene: &std::path::Path, out: &std::path::Path, end: &str, record_e
     let (h, rows) = observables_csv(out);
     let c = |n: &str| h.iter().position(|x| x == n).unwrap_or_else(|| panic!("no column {n}"));
     let (t, r, a) = (c("time_s"), c("liquid.contact_radius_m"), c("liquid.wetted_area_m2"));
-    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(out);
     let series = rows.iter().map(|row| [row[t], row[r], row[a]]).collect();
     (series, summary["steps"].as_u64().unwrap(), summary["wall_s"].as_f64().unwrap())
 }

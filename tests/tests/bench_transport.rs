@@ -11,7 +11,7 @@
 use tests::*;
 
 fn summary(dir: &std::path::Path) -> serde_json::Value {
-    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+    read_summary(dir)
 }
 
 #[test]

@@ -30,7 +30,7 @@ fn rest_on_the_plate(stem: &str) -> (std::path::PathBuf, serde_json::Value) {
         &out,
         &["--in-process", "--threads", "2"],
     );
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value = read_summary(&out);
     let w = &s["wetting"];
     let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
     println!(

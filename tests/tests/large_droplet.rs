@@ -23,7 +23,7 @@ fn the_micrometre_drop_spreads_by_the_inertial_capillary_law() {
     let out = d.join("run");
     let scene = repo().join("scenes/large-droplet.toml");
     run_scene(&scene, &out, &["--in-process", "--end-time", "2e-7", "--record-every", "10"]);
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&out);
     let w = &summary["wetting"];
     let n = w["early_exponent"].as_f64().unwrap_or_else(|| panic!("no early law: {w}"));
     let t0 = w["first_contact_s"].as_f64().unwrap();
@@ -78,7 +78,7 @@ fn a_folded_corner_stops_the_run_when_the_scene_asks() {
     for needle in ["liquid unstable", "folded element", "in element", "liquid.stop_when_folded"] {
         assert!(err.contains(needle), "{needle}: {err}");
     }
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&out);
     let why = summary["interrupted"].as_str().unwrap_or_default();
     assert!(why.contains("folded element"), "{summary}");
     let t = summary["time_s"].as_f64().unwrap();
@@ -108,7 +108,7 @@ fn the_micrometre_drop_relayed_to_a_ring_keeps_its_mesh() {
     let scene = d.join("large-droplet-relay.toml");
     std::fs::write(&scene, text).unwrap();
     run_scene(&scene, &out, &["--in-process", "--end-time", "3e-7", "--record-every", "10"]);
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&out);
     let mesh = &summary["liquid_mesh"];
     let (header, rows) = observables_csv(&out);
     let last = rows.last().unwrap();

@@ -19,7 +19,7 @@ fn capillary_tip_climbs_after_the_stop() {
     let out = d.join("run");
     let scene = repo().join("scenes/capillary-tip.toml");
     run_scene(&scene, &out, &["--in-process"]);
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value = read_summary(&out);
     let tip = &s["tip"];
     let f = |k: &str| tip[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {tip}"));
     let (hold, end) = (f("meniscus_height_at_hold_m"), f("meniscus_height_final_m"));

@@ -359,7 +359,7 @@ fn stops_as_a_step_guard(tag: &str, text: &str, needles: &[&str]) {
         let (_, summary) = read_mcap(&o.join("recording.mcap"));
         assert!(summary, "{out}: the recording was not closed");
         // The summary of the steps before the stop, with the guard's message.
-        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(o.join("summary.json")).unwrap()).unwrap();
+        let json: serde_json::Value = read_summary(&o);
         let why = json["interrupted"].as_str().unwrap_or_default();
         assert!(needles.iter().all(|n| why.contains(n)), "{out}: {json}");
     }

@@ -34,7 +34,7 @@ fn run_180(d: &std::path::Path, scene: &std::path::Path, out: &str, extra: &[&st
 /// `rise` from just below 0.7, and moves the volume and the wetted area by
 /// less than `volume` and `area` (relative, against the step before).
 fn first_rezone_keeps_the_drop(out: &std::path::Path, rise: f64, volume: f64, area: f64) {
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(out);
     let rezones = summary["liquid_mesh"]["rezones"].as_u64().expect("liquid_mesh.rezones");
     assert!(rezones >= 1, "{summary}");
     let (h, rows) = observables_csv(out);
@@ -174,7 +174,7 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     let d = scratch("relay");
     let (mem, printed) = coarse_relayed_run(&d, "equilibrium-50.toml", "6.6e-11", "relay");
     assert!(printed.contains("relays of the contact line (base: 1 side rows)"), "{printed}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&mem);
     assert_eq!(summary["liquid_mesh"]["relays"], 1, "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 1, "{summary}");
     let (h, rows, first) = first_relay(&mem);
@@ -216,7 +216,7 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
 fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
     let d = scratch("ring-relay");
     let (mem, _) = coarse_relayed_run(&d, "equilibrium-120.toml", "1.2e-10", "ring");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(mem.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&mem);
     assert!(summary["liquid_mesh"]["relays"].as_u64() >= Some(1), "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 0, "no side row: {summary}");
     let (h, rows, first) = first_relay(&mem);

@@ -88,7 +88,7 @@ fn a_free_drop_runs_coupled_over_iceoryx2() {
         d.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&d);
     assert_eq!(summary["mode"], "ipc");
     assert_eq!(summary["steps"], 20);
     // The perturbed drop starts with no adhesion and some surface energy to ring with.

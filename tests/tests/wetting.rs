@@ -58,7 +58,7 @@ fn adhesion_and_wetting_forces_balance_on_elastic_copper() {
     assert!(worst < 1e-2, "adhesion imbalance {worst:e}");
     assert!(median < 1.5e-3, "median adhesion imbalance {median:e}");
     assert!(worst_wetting < 1e-12, "wetting imbalance {worst_wetting:e}");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = read_summary(&out);
     let w = &summary["wetting"];
     assert_eq!(w["balance_samples"].as_u64(), Some(rows.len() as u64 - 1), "{w}");
     assert_eq!(w["max_force_imbalance_rel"].as_f64(), Some(worst), "the summary saw the same steps");
