@@ -47,6 +47,10 @@ pub struct MeshQualitySummary {
     /// The kinetic and stored energy the rezones added, J (negative: removed).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rezone_energy_change_j: Option<f64>,
+    /// Against a rigid plate: what the rezones and relays changed the whole
+    /// energy ledger by (kinetic, stored, surface and adhesion energy), J.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rezone_ledger_change_j: Option<f64>,
     /// Relays of the contact line taken (`liquid.relays`; absent unless
     /// `liquid.rezone_contact_line = "relay"`; their energy is in the above).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -72,6 +76,9 @@ impl MeshQualitySummary {
         }
         if let Some(n) = self.rezones {
             line += &format!(", {n} rezones ({:.2e} J added)", self.rezone_energy_change_j.unwrap_or(0.0));
+        }
+        if let Some(e) = self.rezone_ledger_change_j {
+            line += &format!(", the energy ledger changed by {e:.2e} J at rezones and relays");
         }
         if let (Some(n), Some(rows)) = (self.relays, self.relay_rows) {
             line += &format!(", {n} relays of the contact line (base: {rows} side rows)");
@@ -102,6 +109,7 @@ impl QualityWatch {
         if let Some(&n) = liquid.get("rezones") {
             s.rezones = Some(n as u32);
             s.rezone_energy_change_j = liquid.get("rezone_energy_change_j").copied();
+            s.rezone_ledger_change_j = liquid.get("rezone_ledger_change_j").copied();
         }
         if let (Some(&n), Some(&rows)) = (liquid.get("relays"), liquid.get("relay_rows")) {
             (s.relays, s.relay_rows) = (Some(n as u32), Some(rows as u32));
@@ -183,14 +191,16 @@ mod tests {
                 ("min_scaled_jacobian".to_string(), 0.5),
                 ("rezones".to_string(), n),
                 ("rezone_energy_change_j".to_string(), e),
+                ("rezone_ledger_change_j".to_string(), 2.0 * e),
             ]);
             w.observe(t, &o);
         }
         let s = w.finish().unwrap();
         assert_eq!((s.rezones, s.rezone_energy_change_j), (Some(3), Some(5e-20)));
+        assert_eq!(s.rezone_ledger_change_j, Some(1e-19));
         assert_eq!(
             s.line(),
-            "liquid mesh: smallest scaled Jacobian 0.500 at 0.000e0 s, 3 rezones (5.00e-20 J added)"
+            "liquid mesh: smallest scaled Jacobian 0.500 at 0.000e0 s, 3 rezones (5.00e-20 J added), the energy ledger changed by 1.00e-19 J at rezones and relays"
         );
     }
 }

@@ -147,6 +147,18 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             "contact angle {:.2} deg{target}, tilt {:.2} deg, contact radius {:.4e} m, base radius {:.4e} m, apex {:.4e} m; adhesion forces balance to {:.2e}",
             w.contact_angle_deg, w.tilt_angle_deg, w.contact_radius_m, w.base_radius_m, w.apex_height_m, w.max_force_imbalance_rel
         );
+        if let Some(f) = &w.final_window {
+            println!(
+                "from {:.4e} s ({} recorded steps): contact angle {:.2}-{:.2} deg (mean {:.2}), base radius within {:.2e}, internal kinetic energy up to {:.2e} J",
+                f.from_s,
+                f.samples,
+                f.contact_angle_min_deg,
+                f.contact_angle_max_deg,
+                f.contact_angle_mean_deg,
+                f.base_radius_spread_rel,
+                f.max_internal_kinetic_energy_j
+            );
+        }
         if let (Some(h), Some(r), Some(d)) = (w.ridge_height_m, w.ridge_radius_m, w.dip_depth_m) {
             println!("substrate: wetting ridge {h:.3e} m at radius {r:.4e} m, dip {d:.3e} m (against the static start)");
         }
@@ -609,7 +621,7 @@ fn step_loop(
         let (csv, names) = obs_csv.as_mut().expect("created above");
         let t = coupling.state(Role::Liquid).time.max(coupling.state(Role::Solid).time);
         if let Some(tr) = tracker.as_mut() {
-            tr.sample_radius(t, &ol);
+            tr.sample(t, &ol);
         }
         if let Some(tip) = tip.as_mut() {
             tip.observe(t, &ol);

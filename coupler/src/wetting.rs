@@ -24,6 +24,13 @@
 //! * The cap of volume V and contact angle theta has base radius
 //!   r = (3 V / (pi f(theta)))^(1/3), f = (2 - 3 cos theta + cos^3 theta) / sin^3 theta,
 //!   and apex height h = r (1 - cos theta) / sin theta.
+//! * `final_window`: the drop over the last [`FINAL_WINDOW_SHARE`] of the
+//!   recorded time, the figures a reader needs to say whether it rests: the
+//!   contact angle's least, mean and largest value, the base radius's
+//!   spread (largest over least, less one) and the largest kinetic energy
+//!   in the frame of the drop's centre of mass (`internal_kinetic_energy_j`:
+//!   nothing holds a drop on a rigid plate sideways, and its drift is not
+//!   motion of its shape). Null with fewer than three samples there.
 //! * `size_corrected`: the cap the model's own line tension tau predicts
 //!   (`interface::adhesion::WettingSwitch::line_tension_n`), at the angle
 //!   of the modified Young's law cos(theta_r) = cos(theta) - tau / (gamma_GL r),
@@ -89,6 +96,61 @@ pub struct WettingSummary {
     /// The drop against the cap its line tension predicts (module docs);
     /// null without a target angle.
     pub size_corrected: Option<SizeCorrected>,
+    /// The drop over the last part of the run (module docs).
+    pub final_window: Option<FinalWindow>,
+}
+
+/// The share of the recorded time, at its end, that [`FinalWindow`] covers.
+pub const FINAL_WINDOW_SHARE: f64 = 0.3;
+
+/// The drop over the last [`FINAL_WINDOW_SHARE`] of the recorded time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FinalWindow {
+    /// The window's start, s.
+    pub from_s: f64,
+    /// Recorded steps in it.
+    pub samples: u64,
+    /// Least contact angle, degrees.
+    pub contact_angle_min_deg: f64,
+    /// Mean contact angle over the samples, degrees.
+    pub contact_angle_mean_deg: f64,
+    /// Largest contact angle, degrees.
+    pub contact_angle_max_deg: f64,
+    /// Largest base radius over the least, less one.
+    pub base_radius_spread_rel: f64,
+    /// Largest kinetic energy in the frame of the drop's centre of mass, J.
+    pub max_internal_kinetic_energy_j: f64,
+}
+
+/// One recorded step's figures for [`FinalWindow`]: time s, contact angle
+/// degrees, base radius m, internal kinetic energy J.
+type RestSample = (f64, f64, f64, f64);
+
+impl FinalWindow {
+    /// The window over the last [`FINAL_WINDOW_SHARE`] of `samples`' time
+    /// span (samples with a non-finite angle or radius left out); None with
+    /// fewer than three samples in it.
+    pub fn of(samples: &[RestSample]) -> Option<Self> {
+        let (first, last) = (samples.first()?.0, samples.last()?.0);
+        let from_s = last - FINAL_WINDOW_SHARE * (last - first);
+        let w: Vec<&RestSample> = samples
+            .iter()
+            .filter(|s| s.0 >= from_s && s.1.is_finite() && s.2.is_finite() && s.2 > 0.0)
+            .collect();
+        if w.len() < 3 {
+            return None;
+        }
+        let fold = |f: fn(&RestSample) -> f64, init: f64, pick: fn(f64, f64) -> f64| w.iter().map(|s| f(s)).fold(init, pick);
+        Some(Self {
+            from_s,
+            samples: w.len() as u64,
+            contact_angle_min_deg: fold(|s| s.1, f64::INFINITY, f64::min),
+            contact_angle_mean_deg: w.iter().map(|s| s.1).sum::<f64>() / w.len() as f64,
+            contact_angle_max_deg: fold(|s| s.1, f64::NEG_INFINITY, f64::max),
+            base_radius_spread_rel: fold(|s| s.2, f64::NEG_INFINITY, f64::max) / fold(|s| s.2, f64::INFINITY, f64::min) - 1.0,
+            max_internal_kinetic_energy_j: fold(|s| s.3, f64::NEG_INFINITY, f64::max),
+        })
+    }
 }
 
 /// The model's line tension and the cap it predicts for the drop's volume.
@@ -181,6 +243,8 @@ pub struct WettingTracker {
     line: Option<LineTension>,
     /// (time, contact radius) of the recorded steps, s and m.
     radius: Vec<(f64, f64)>,
+    /// The recorded steps' figures for [`FinalWindow`].
+    rest: Vec<RestSample>,
 }
 
 fn vector(o: &Observables, name: &str) -> Option<[f64; 3]> {
@@ -204,6 +268,7 @@ impl WettingTracker {
             },
             line,
             radius: Vec::new(),
+            rest: Vec::new(),
         }
     }
 
@@ -243,11 +308,19 @@ impl WettingTracker {
         s.dip_depth_m = solid.get("dip_depth_m").copied();
     }
 
-    /// Takes one recorded step's time, s, and the liquid's contact radius.
-    pub fn sample_radius(&mut self, time_s: f64, liquid: &Observables) {
+    /// Takes one recorded step's time, s, and the liquid's contact radius,
+    /// contact angle, base radius and internal kinetic energy.
+    pub fn sample(&mut self, time_s: f64, liquid: &Observables) {
         if let Some(&r) = liquid.get("contact_radius_m").filter(|r| r.is_finite()) {
             self.radius.push((time_s, r));
         }
+        let get = |k: &str| liquid.get(k).copied().unwrap_or(f64::NAN);
+        self.rest.push((
+            time_s,
+            get("contact_angle_deg"),
+            get("base_radius_m"),
+            get("internal_kinetic_energy_j"),
+        ));
     }
 
     /// Writes the contact radius (m) against the time since first contact
@@ -292,6 +365,7 @@ impl WettingTracker {
     /// The summary after the last recorded step.
     pub fn finish(mut self) -> WettingSummary {
         let s = &mut self.summary;
+        s.final_window = FinalWindow::of(&self.rest);
         if let Some((n, range, t0)) = early_spreading_law(&self.radius) {
             s.early_exponent = Some(n);
             s.early_fit_range_s = Some(range);
@@ -382,6 +456,31 @@ mod tests {
         assert!(range[0] >= (1.8e-6 / a).powi(2) && range[1] <= (2.56e-6 / a).powi(2), "{range:?}");
         assert!(early_spreading_law(&series[..6]).is_none());
         assert!(early_spreading_law(&[(0.0, 0.0), (1.0, 0.0)]).is_none());
+    }
+
+    /// The window is the last 30 % of the recorded time: the swing before
+    /// it and the samples without a contact stay out.
+    #[test]
+    fn the_final_window_holds_the_last_share_of_the_run() {
+        let samples: Vec<RestSample> = (0..=10)
+            .map(|k| {
+                let t = k as f64;
+                // A swing that has died out by t = 7; no contact before t = 1.
+                let angle = if k == 0 {
+                    f64::NAN
+                } else {
+                    120.0 + if k < 7 { 10.0 } else { (k - 8) as f64 }
+                };
+                (t, angle, if k == 0 { 0.0 } else { 4.0 + 0.01 * (k % 2) as f64 }, 1e-21 * k as f64)
+            })
+            .collect();
+        let w = FinalWindow::of(&samples).unwrap();
+        assert_eq!((w.from_s, w.samples), (7.0, 4));
+        assert_eq!((w.contact_angle_min_deg, w.contact_angle_max_deg), (119.0, 122.0));
+        assert!((w.contact_angle_mean_deg - 120.5).abs() < 1e-12);
+        assert!((w.base_radius_spread_rel - 0.0025).abs() < 1e-12);
+        assert!((w.max_internal_kinetic_energy_j - 1e-20).abs() < 1e-35);
+        assert!(FinalWindow::of(&samples[..2]).is_none());
     }
 
     #[test]

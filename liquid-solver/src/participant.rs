@@ -274,6 +274,9 @@ pub struct RezonePolicy {
     pub count: u32,
     /// The energy the rezones added (kinetic and stored; negative: removed), J.
     pub energy_change_j: f64,
+    /// Against a rigid plate: the change of the whole energy ledger (kinetic,
+    /// stored, surface and adhesion) over the rezones and relays taken, J.
+    pub ledger_change_j: f64,
     /// With `liquid.rezone_contact_line = "relay"`: the side rows the base
     /// holds since the last relay (0 before the first).
     pub relay_rows: Option<usize>,
@@ -301,6 +304,7 @@ impl RezonePolicy {
             next_below: below_quality,
             count: 0,
             energy_change_j: 0.0,
+            ledger_change_j: 0.0,
             relay_rows: None,
             relays: 0,
             relay_after_share: 0.0,
@@ -317,8 +321,14 @@ impl RezonePolicy {
     }
 
     /// Rezones `solver` if its mesh is below the policy's threshold; the
-    /// report of a rezone tried.
-    pub fn apply(&mut self, solver: &mut LiquidSolver, cube: Option<&CubeSphereRows>) -> Option<RezoneReport> {
+    /// report of a rezone tried. `before` sees the solver once, before the
+    /// first rezone or relay is tried on it.
+    pub fn apply(
+        &mut self,
+        solver: &mut LiquidSolver,
+        cube: Option<&CubeSphereRows>,
+        before: impl FnOnce(&LiquidSolver),
+    ) -> Option<RezoneReport> {
         if let (Some(rows_now), Some(cube)) = (self.relay_rows, cube) {
             let base = solver.base_faces();
             let share = solver.base_area_share(&base);
@@ -326,6 +336,7 @@ impl RezonePolicy {
             let reached = cube.rows_reached(faces, &base).unwrap_or(0).max(0) as usize;
             let rows = cube.rows_for_share(share).max(reached);
             if rows >= 1 && rows > rows_now && share >= self.relay_after_share {
+                before(solver);
                 let r = solver.relay_contact_line(cube, rows, self.smoothing);
                 if r.accepted {
                     self.relay_rows = Some(rows);
@@ -342,6 +353,7 @@ impl RezonePolicy {
         if q.is_nan() || q >= self.next_below {
             return None;
         }
+        before(solver);
         // With the relay, the shell's columns are laid as well (they keep the
         // layers under the base from thinning; `LiquidSolver::rezone_laid`).
         let r = if self.relay_rows.is_some() {
@@ -855,6 +867,35 @@ impl LiquidParticipant {
         self.solver.wetting_force_of(share)
     }
 
+    /// The energy ledger's total against a rigid plate (kinetic, stored,
+    /// surface and adhesion energy, as `observables` reports it) at the
+    /// solver's state, J; the faces' wetting is set for that state.
+    fn plate_ledger_j(&mut self) -> Result<f64, ParticipantError> {
+        let (SolidShape::RigidPlate(point, normal), Some(law), [partner]) = (self.solid, &self.law, &self.partners[..]) else {
+            return Ok(0.0);
+        };
+        if let Some(switch) = &self.switch {
+            let wetting = self.combined_wetting(&self.partners, switch);
+            self.solver.set_face_wetting(&wetting).map_err(participant_error)?;
+        }
+        let loads = partner
+            .target_loads(self.solver.positions(), self.solver.surface_faces())
+            .map_err(|e| ParticipantError::Other(e.to_string()))?;
+        let e = self.solver.energies();
+        Ok(e.kinetic_j + e.stored_j + e.surface_j + Self::plate_adhesion_energy(law, point, normal, &loads.points))
+    }
+
+    /// How much a rezone or relay that took the solver from `old` to its
+    /// state now changed the plate's energy ledger, J.
+    fn ledger_change_j(&mut self, old: LiquidState) -> Result<f64, ParticipantError> {
+        let after = self.plate_ledger_j()?;
+        let new = self.solver.checkpoint();
+        self.solver.restore(old).map_err(participant_error)?;
+        let before = self.plate_ledger_j()?;
+        self.solver.restore(new).map_err(participant_error)?;
+        Ok(after - before)
+    }
+
     /// The adhesion energy of the liquid against a rigid plate,
     /// `-Σ_q Phi(a_q) (n_q . e) da_q` over the adhesion's surface points
     /// `points` (the divergence form of the volume integral of the
@@ -952,16 +993,31 @@ impl Participant for LiquidParticipant {
         self.partner_velocities.push(partner.rigid.velocity);
         self.partner_velocities.resize(self.partners.len(), Vec3::zeros());
         let n = r.map_err(participant_error)?;
-        if let Some(r) = self
-            .rezone
-            .as_mut()
-            .and_then(|p| p.apply(&mut self.solver, self.cube_rows.as_deref()))
-        {
+        // On a rigid plate the energy ledger is closed: the state before a
+        // rezone is kept to tell its whole change, surface and adhesion
+        // energy included.
+        let mut before = None;
+        let ledger = matches!(self.solid, SolidShape::RigidPlate(..));
+        if let Some(r) = self.rezone.as_mut().and_then(|p| {
+            p.apply(&mut self.solver, self.cube_rows.as_deref(), |s| {
+                if ledger {
+                    before = Some(s.checkpoint());
+                }
+            })
+        }) {
             let t_ps = self.solver.time_s() * 1e12;
+            let ledger_change_j = match before.take() {
+                Some(old) if r.accepted => self.ledger_change_j(old)?,
+                _ => 0.0,
+            };
+            if let Some(p) = self.rezone.as_mut() {
+                p.ledger_change_j += ledger_change_j;
+            }
             // relay_rows: 0 for a rezone, the base's side rows for a relay.
             if r.accepted {
                 tracing::info!(
                     t_ps,
+                    ledger_change_j,
                     relay_rows = r.relay_rows,
                     quality_before = r.quality_before,
                     quality_after = r.quality_after,
@@ -1024,11 +1080,24 @@ impl Participant for LiquidParticipant {
         let (x, faces) = (self.solver.positions(), self.solver.surface_faces());
         o.insert("volume_m3".into(), fem::surface::enclosed_volume(x, faces));
         o.insert("kinetic_energy_j".into(), self.solver.kinetic_energy_j());
+        // Nothing holds a drop on a rigid plate sideways (the plate law is
+        // a function of height alone), so it may drift on the rounding of
+        // its lateral force; whether it rests is read in the frame of its
+        // centre of mass.
+        let (mass, momentum) = (self.solver.total_mass_kg(), self.solver.linear_momentum());
+        o.insert("drift_speed_m_per_s".into(), momentum.norm() / mass);
+        o.insert(
+            "internal_kinetic_energy_j".into(),
+            self.solver.kinetic_energy_j() - momentum.norm_squared() / (2.0 * mass),
+        );
         o.insert("surface_area_m2".into(), fem::surface::total_area(x, faces));
         o.insert("min_scaled_jacobian".into(), self.solver.min_scaled_jacobian());
         if let Some(p) = &self.rezone {
             o.insert("rezones".into(), p.count as f64);
             o.insert("rezone_energy_change_j".into(), p.energy_change_j);
+            if matches!(self.solid, SolidShape::RigidPlate(..)) {
+                o.insert("rezone_ledger_change_j".into(), p.ledger_change_j);
+            }
             if let Some(rows) = p.relay_rows {
                 o.insert("relays".into(), p.relays as f64);
                 o.insert("relay_rows".into(), rows as f64);

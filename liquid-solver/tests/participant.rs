@@ -92,6 +92,60 @@ fn reported_adhesion_is_the_applied_force() {
     assert!((reported - now).abs() <= 1e-12 * now.abs(), "{reported:e} vs {now:e}");
 }
 
+/// On a rigid plate a rezone's whole change of the energy ledger is
+/// reported (`rezone_ledger_change_j`, surface and adhesion energy
+/// included, which `rezone_energy_change_j` leaves out): across the step
+/// that rezones, the ledger's total moves by that change and by what a step
+/// moves it otherwise. Measured on the 30 degree drop: a rezone at step
+/// 1623 changes the ledger by 2.83e-20 J (its kinetic and stored energy by
+/// 6.8e-21 J), the total moves by 2.78e-20 J, and by 4.5e-22 J the step
+/// before.
+#[test]
+fn a_rezone_reports_its_change_of_the_energy_ledger() {
+    let scene = wetting_plan_text(30.0, 0.6e-3).replace(
+        "bulk_modulus_pa = 2.2e9",
+        "bulk_modulus_pa = 2.2e9\nrezone_below_quality = 0.7\nrezone_smoothing = \"affine\"",
+    );
+    let plan = Plan::from_toml_str(&scene, "drop-above-plate", Path::new(".")).unwrap();
+    let mut p = LiquidParticipant::from_plan(&plan).unwrap();
+    let plate = plate();
+    let mut rows = vec![p.observables()];
+    while rows.last().unwrap()["rezones"] < 1.0 && rows.len() < 8000 {
+        p.advance(DT, &plate).unwrap();
+        rows.push(p.observables());
+    }
+    let k = rows.len() - 1;
+    assert_eq!(rows[k]["rezones"], 1.0, "no rezone in {k} steps");
+    let total = |i: usize| rows[i]["total_energy_j"];
+    let (jump, step) = (total(k) - total(k - 1), (total(k - 1) - total(k - 2)).abs());
+    let change = rows[k]["rezone_ledger_change_j"];
+    println!(
+        "rezone at step {k}: ledger change {change:e} J (kinetic and stored {:e} J), total moved by {jump:e} J, by {step:e} J the step before",
+        rows[k]["rezone_energy_change_j"]
+    );
+    assert!(
+        change.abs() > 10.0 * step,
+        "the rezone's change {change:e} J is lost in a step's {step:e} J"
+    );
+    assert!(
+        (jump - change).abs() < 3.0 * step,
+        "total moved by {jump:e} J, the rezone reports {change:e} J"
+    );
+}
+
+/// A drop moving as a whole drifts: its kinetic energy is all the centre
+/// of mass's, none of it internal (the rest of a drop that slides on a
+/// rigid plate is read from `internal_kinetic_energy_j`).
+#[test]
+fn a_drop_moving_as_a_whole_has_no_internal_kinetic_energy() {
+    let scene = SCENE.replace("[substrate]", "initial_velocity_m_per_s = [3.0, -4.0, 0.0]\n[substrate]");
+    let plan = Plan::from_toml_str(&scene, "drop-above-plate", Path::new(".")).unwrap();
+    let o = LiquidParticipant::from_plan(&plan).unwrap().observables();
+    let (ke, internal) = (o["kinetic_energy_j"], o["internal_kinetic_energy_j"]);
+    assert!((o["drift_speed_m_per_s"] - 5.0).abs() < 1e-12, "{o:?}");
+    assert!(ke > 0.0 && internal.abs() < 1e-12 * ke, "{ke:e} J, internal {internal:e} J");
+}
+
 #[test]
 fn describes_its_surface_and_repeats_steps_from_a_checkpoint() {
     let mut p = LiquidParticipant::from_plan(&plan()).unwrap();
@@ -150,10 +204,14 @@ fn describes_its_surface_and_repeats_steps_from_a_checkpoint() {
 /// The drop of [`SCENE`] with its wetting tension calibrated for `angle`
 /// degrees and the viscosity `viscosity` Pa s.
 fn wetting_plan(angle: f64, viscosity: f64) -> Plan {
-    let scene = SCENE
+    Plan::from_toml_str(&wetting_plan_text(angle, viscosity), "drop-above-plate", Path::new(".")).unwrap()
+}
+
+/// The scene text of [`wetting_plan`].
+fn wetting_plan_text(angle: f64, viscosity: f64) -> String {
+    SCENE
         .replace("gamma_w_n_per_m = 0.0728", &format!("target_contact_angle_deg = {angle}"))
-        .replace("viscosity_pa_s = 0.6e-3", &format!("viscosity_pa_s = {viscosity:e}"));
-    Plan::from_toml_str(&scene, "drop-above-plate", Path::new(".")).unwrap()
+        .replace("viscosity_pa_s = 0.6e-3", &format!("viscosity_pa_s = {viscosity:e}"))
 }
 
 /// Runs `steps` steps of `dt` against the plate, returning the energy

@@ -126,4 +126,14 @@ fn the_120_degree_drop_rests_near_its_cap() {
     println!("from 300 ps: angle {low:.2} to {high:.2} deg, mean {mean:.2}");
     assert!(late.len() >= 10 && low > 119.5 && high < 123.0, "{low} to {high}");
     assert!((mean - 120.0).abs() < 2.0, "mean angle {mean}");
+    // summary.json's window, 700 ps to 1 ns (measured: 120.17-122.26
+    // degrees, mean 121.47, base radius within 3.0 %, the kinetic energy in
+    // the centre of mass's frame up to 2.6e-21 J while the drop slides at
+    // 2-3 m/s): the relays rock the drop, they do not set it moving.
+    let fw = &w["final_window"];
+    let g = |k: &str| fw[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {fw}"));
+    assert!((g("from_s") - 7e-10).abs() < 1e-15, "{fw}");
+    assert!((g("contact_angle_mean_deg") - 120.0).abs() < 2.0, "{fw}");
+    assert!(g("base_radius_spread_rel") < 0.05, "{fw}");
+    assert!(g("max_internal_kinetic_energy_j") < 1e-20, "{fw}");
 }
