@@ -30,7 +30,7 @@
 //!   spread (largest over least, less one) and the largest kinetic energy
 //!   in the frame of the drop's centre of mass (`internal_kinetic_energy_j`:
 //!   nothing holds a drop on a rigid plate sideways, and its drift is not
-//!   motion of its shape). Null with fewer than three samples there.
+//!   motion of its shape). Absent with fewer than three samples there.
 //! * `size_corrected`: the cap the model's own line tension tau predicts
 //!   (`interface::adhesion::WettingSwitch::line_tension_n`), at the angle
 //!   of the modified Young's law cos(theta_r) = cos(theta) - tau / (gamma_GL r),
@@ -96,7 +96,9 @@ pub struct WettingSummary {
     /// The drop against the cap its line tension predicts (module docs);
     /// null without a target angle.
     pub size_corrected: Option<SizeCorrected>,
-    /// The drop over the last part of the run (module docs).
+    /// The drop over the last part of the run (module docs); absent with
+    /// fewer than three samples there.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub final_window: Option<FinalWindow>,
 }
 
