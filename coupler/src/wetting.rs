@@ -461,25 +461,24 @@ mod tests {
     }
 
     /// The window is the last 30 % of the recorded time: the swing before
-    /// it and the samples without a contact stay out.
+    /// it stays out, and so does a step in it without a measured angle.
     #[test]
     fn the_final_window_holds_the_last_share_of_the_run() {
         let samples: Vec<RestSample> = (0..=10)
             .map(|k| {
-                let t = k as f64;
-                // A swing that has died out by t = 7; no contact before t = 1.
-                let angle = if k == 0 {
-                    f64::NAN
-                } else {
-                    120.0 + if k < 7 { 10.0 } else { (k - 8) as f64 }
+                // A swing that has died out by t = 7; no angle at t = 9.
+                let angle = match k {
+                    9 => f64::NAN,
+                    k if k < 7 => 130.0,
+                    k => 112.0 + k as f64,
                 };
-                (t, angle, if k == 0 { 0.0 } else { 4.0 + 0.01 * (k % 2) as f64 }, 1e-21 * k as f64)
+                (k as f64, angle, 4.0 + 0.01 * (k % 2) as f64, 1e-21 * k as f64)
             })
             .collect();
         let w = FinalWindow::of(&samples).unwrap();
-        assert_eq!((w.from_s, w.samples), (7.0, 4));
+        assert_eq!((w.from_s, w.samples), (7.0, 3));
         assert_eq!((w.contact_angle_min_deg, w.contact_angle_max_deg), (119.0, 122.0));
-        assert!((w.contact_angle_mean_deg - 120.5).abs() < 1e-12);
+        assert!((w.contact_angle_mean_deg - 361.0 / 3.0).abs() < 1e-12);
         assert!((w.base_radius_spread_rel - 0.0025).abs() < 1e-12);
         assert!((w.max_internal_kinetic_energy_j - 1e-20).abs() < 1e-35);
         assert!(FinalWindow::of(&samples[..2]).is_none());
