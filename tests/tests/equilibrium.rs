@@ -46,19 +46,44 @@ fn rest_on_the_plate(stem: &str) -> (std::path::PathBuf, serde_json::Value) {
     (out, s)
 }
 
+/// The drop of `summary.json` `s` against the cap of its volume at
+/// `target_deg`: the angle within `angle_deg`, the base radius and the apex
+/// height within the shares `base` and `apex`.
+fn assert_near_the_cap(s: &serde_json::Value, target_deg: f64, angle_deg: f64, base: f64, apex: f64) {
+    let w = &s["wetting"];
+    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
+    assert_eq!(f("target_angle_deg"), target_deg);
+    assert!(f("angle_error_deg").abs() < angle_deg, "{w}");
+    assert!(f("base_radius_error_rel").abs() < base, "{w}");
+    assert!(f("apex_height_error_rel").abs() < apex, "{w}");
+}
+
+/// The liquid mesh of `summary.json` `s`: never folded, its base on `rows`
+/// side rows after at least `relays` relays, and never below `quality`.
+fn assert_mesh_held(s: &serde_json::Value, rows: u64, relays: u64, quality: f64) {
+    let mesh = &s["liquid_mesh"];
+    println!("{mesh}");
+    assert!(mesh["folded_from_s"].is_null() && mesh["relay_rows"] == rows, "{mesh}");
+    assert!(mesh["relays"].as_u64().unwrap_or(0) >= relays, "{mesh}");
+    assert!(mesh["min_scaled_jacobian"].as_f64().unwrap_or(0.0) > quality, "{mesh}");
+}
+
+/// `summary.json` `s`'s final window, its figures by name.
+fn final_window(s: &serde_json::Value) -> impl Fn(&str) -> f64 + '_ {
+    let fw = &s["wetting"]["final_window"];
+    println!("{fw}");
+    move |k: &str| fw[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {fw}"))
+}
+
 #[test]
 #[ignore = "the 50 degree equilibrium scene in full: 15 000 steps (minutes)"]
 fn the_50_degree_drop_rests_on_its_cap() {
     let (out, s) = rest_on_the_plate("equilibrium-50");
     let w = &s["wetting"];
-    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
-    assert_eq!(f("target_angle_deg"), 50.0);
     // Measured: +0.91 degrees, +0.78 % and +2.78 % (with the shell's
     // columns laid at rezones and relays; +0.18 degrees, +1.21 % and +1.56 %
     // with smoothing alone).
-    assert!(f("angle_error_deg").abs() < 1.5, "{w}");
-    assert!(f("base_radius_error_rel").abs() < 0.02, "{w}");
-    assert!(f("apex_height_error_rel").abs() < 0.03, "{w}");
+    assert_near_the_cap(&s, 50.0, 1.5, 0.02, 0.03);
     assert!(s["liquid_mesh"]["relays"].as_u64().unwrap_or(0) >= 3, "{s}");
     // The line tension's cap: tau = 1.58e-11 N, 51.86 degrees (measured
     // -0.95 degrees against it; meshes 2 and 3 read +0.86 and +0.93).
@@ -102,24 +127,13 @@ fn the_50_degree_drop_rests_on_its_cap() {
 #[ignore = "the 90 degree equilibrium scene in full: 50 000 steps (minutes)"]
 fn the_90_degree_drop_rests_near_its_cap() {
     let (_, s) = rest_on_the_plate("equilibrium-90");
-    let w = &s["wetting"];
-    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
-    let mesh = &s["liquid_mesh"];
-    println!("{mesh}");
-    assert_eq!(f("target_angle_deg"), 90.0);
-    assert!(f("angle_error_deg").abs() < 2.5, "{w}");
-    assert!(f("base_radius_error_rel").abs() < 0.03, "{w}");
-    assert!(f("apex_height_error_rel").abs() < 0.02, "{w}");
-    assert!(mesh["folded_from_s"].is_null() && mesh["relay_rows"] == 2, "{mesh}");
-    assert!(mesh["relays"].as_u64().unwrap_or(0) >= 3, "{mesh}");
-    assert!(mesh["min_scaled_jacobian"].as_f64().unwrap_or(0.0) > 0.15, "{mesh}");
-    let fw = &w["final_window"];
-    let g = |k: &str| fw[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {fw}"));
-    println!("{fw}");
-    assert!((g("contact_angle_mean_deg") - 90.0).abs() < 2.0, "{fw}");
-    assert!(g("contact_angle_max_deg") - g("contact_angle_min_deg") < 3.0, "{fw}");
-    assert!(g("base_radius_spread_rel") < 0.03, "{fw}");
-    assert!(g("max_internal_kinetic_energy_j") < 1e-20, "{fw}");
+    assert_near_the_cap(&s, 90.0, 2.5, 0.03, 0.02);
+    assert_mesh_held(&s, 2, 3, 0.15);
+    let g = final_window(&s);
+    assert!((g("contact_angle_mean_deg") - 90.0).abs() < 2.0);
+    assert!(g("contact_angle_max_deg") - g("contact_angle_min_deg") < 3.0);
+    assert!(g("base_radius_spread_rel") < 0.03);
+    assert!(g("max_internal_kinetic_energy_j") < 1e-20);
 }
 
 /// `scenes/equilibrium-120.toml` to 1 ns: its base, within the cube's
@@ -134,17 +148,8 @@ fn the_90_degree_drop_rests_near_its_cap() {
 #[ignore = "the 120 degree equilibrium scene in full: 50 000 steps (ten minutes)"]
 fn the_120_degree_drop_rests_near_its_cap() {
     let (out, s) = rest_on_the_plate("equilibrium-120");
-    let w = &s["wetting"];
-    let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {w}"));
-    let mesh = &s["liquid_mesh"];
-    println!("{mesh}");
-    assert_eq!(f("target_angle_deg"), 120.0);
-    assert!(f("angle_error_deg").abs() < 2.5, "{w}");
-    assert!(f("base_radius_error_rel").abs() < 0.03, "{w}");
-    assert!(f("apex_height_error_rel").abs() < 0.025, "{w}");
-    assert!(mesh["folded_from_s"].is_null() && mesh["relay_rows"] == 0, "{mesh}");
-    assert!(mesh["relays"].as_u64().unwrap_or(0) >= 5, "{mesh}");
-    assert!(mesh["min_scaled_jacobian"].as_f64().unwrap_or(0.0) > 0.12, "{mesh}");
+    assert_near_the_cap(&s, 120.0, 2.5, 0.03, 0.025);
+    assert_mesh_held(&s, 0, 5, 0.12);
     let (h, rows) = observables_csv(&out);
     let c = |n: &str| column(&h, n);
     let late: Vec<f64> = rows
@@ -163,10 +168,9 @@ fn the_120_degree_drop_rests_near_its_cap() {
     // degrees, mean 121.47, base radius within 3.0 %, the kinetic energy in
     // the centre of mass's frame up to 2.6e-21 J while the drop slides at
     // 2-3 m/s): the relays rock the drop, they do not set it moving.
-    let fw = &w["final_window"];
-    let g = |k: &str| fw[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {fw}"));
-    assert!((g("from_s") - 7e-10).abs() < 1e-15, "{fw}");
-    assert!((g("contact_angle_mean_deg") - 120.0).abs() < 2.0, "{fw}");
-    assert!(g("base_radius_spread_rel") < 0.05, "{fw}");
-    assert!(g("max_internal_kinetic_energy_j") < 1e-20, "{fw}");
+    let g = final_window(&s);
+    assert!((g("from_s") - 7e-10).abs() < 1e-15);
+    assert!((g("contact_angle_mean_deg") - 120.0).abs() < 2.0);
+    assert!(g("base_radius_spread_rel") < 0.05);
+    assert!(g("max_internal_kinetic_energy_j") < 1e-20);
 }
