@@ -1081,9 +1081,9 @@ impl Participant for LiquidParticipant {
         o.insert("volume_m3".into(), fem::surface::enclosed_volume(x, faces));
         o.insert("kinetic_energy_j".into(), self.solver.kinetic_energy_j());
         // Nothing holds a drop on a rigid plate sideways (the plate law is
-        // a function of height alone), so it may drift on the rounding of
-        // its lateral force; whether it rests is read in the frame of its
-        // centre of mass.
+        // a function of height alone), so it drifts on the lateral force its
+        // adhesion quadrature leaves (within the rule's tolerance); whether
+        // it rests is read in the frame of its centre of mass.
         let (mass, momentum) = (self.solver.total_mass_kg(), self.solver.linear_momentum());
         o.insert("drift_speed_m_per_s".into(), momentum.norm() / mass);
         o.insert(

@@ -68,11 +68,20 @@ fn assert_mesh_held(s: &serde_json::Value, rows: u64, relays: u64, quality: f64)
     assert!(mesh["min_scaled_jacobian"].as_f64().unwrap_or(0.0) > quality, "{mesh}");
 }
 
-/// `summary.json` `s`'s final window, its figures by name.
-fn final_window(s: &serde_json::Value) -> impl Fn(&str) -> f64 + '_ {
+/// The drop over `summary.json` `s`'s final window (the run's last 30 %):
+/// its mean angle within 2 degrees of `target_deg` and its swing below 3,
+/// its base radius within the share `base`, its shape's kinetic energy
+/// below 1e-20 J.
+fn assert_rests_in_the_final_window(s: &serde_json::Value, target_deg: f64, base: f64) {
     let fw = &s["wetting"]["final_window"];
     println!("{fw}");
-    move |k: &str| fw[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {fw}"))
+    let g = |k: &str| fw[k].as_f64().unwrap_or_else(|| panic!("{k} missing in {fw}"));
+    let end = s["time_s"].as_f64().unwrap();
+    assert!((g("from_s") / (0.7 * end) - 1.0).abs() < 1e-9, "{fw}");
+    assert!((g("contact_angle_mean_deg") - target_deg).abs() < 2.0, "{fw}");
+    assert!(g("contact_angle_max_deg") - g("contact_angle_min_deg") < 3.0, "{fw}");
+    assert!(g("base_radius_spread_rel") < base, "{fw}");
+    assert!(g("max_internal_kinetic_energy_j") < 1e-20, "{fw}");
 }
 
 #[test]
@@ -129,11 +138,7 @@ fn the_90_degree_drop_rests_near_its_cap() {
     let (_, s) = rest_on_the_plate("equilibrium-90");
     assert_near_the_cap(&s, 90.0, 2.5, 0.03, 0.02);
     assert_mesh_held(&s, 2, 3, 0.15);
-    let g = final_window(&s);
-    assert!((g("contact_angle_mean_deg") - 90.0).abs() < 2.0);
-    assert!(g("contact_angle_max_deg") - g("contact_angle_min_deg") < 3.0);
-    assert!(g("base_radius_spread_rel") < 0.03);
-    assert!(g("max_internal_kinetic_energy_j") < 1e-20);
+    assert_rests_in_the_final_window(&s, 90.0, 0.03);
 }
 
 /// `scenes/equilibrium-120.toml` to 1 ns: its base, within the cube's
@@ -168,9 +173,5 @@ fn the_120_degree_drop_rests_near_its_cap() {
     // degrees, mean 121.47, base radius within 3.0 %, the kinetic energy in
     // the centre of mass's frame up to 2.6e-21 J while the drop slides at
     // 2-3 m/s): the relays rock the drop, they do not set it moving.
-    let g = final_window(&s);
-    assert!((g("from_s") - 7e-10).abs() < 1e-15);
-    assert!((g("contact_angle_mean_deg") - 120.0).abs() < 2.0);
-    assert!(g("base_radius_spread_rel") < 0.05);
-    assert!(g("max_internal_kinetic_energy_j") < 1e-20);
+    assert_rests_in_the_final_window(&s, 120.0, 0.05);
 }
