@@ -128,6 +128,8 @@ pub fn summarise(plan: &Plan) -> Result<serde_json::Value> {
                 "line_tension_n": tau,
                 // Where a drop of the liquid's volume rests under that tension.
                 "size_corrected_angle_deg": size_corrected,
+                // Gauss points per side of each face's wetted-area rule (1: the centroid).
+                "wetted_area_points": liquid.wetted_area_points,
             })
         }
         _ => serde_json::Value::Null,
@@ -269,6 +271,12 @@ fn print_text(plan: &Plan, r: &serde_json::Value) {
                 .map(|a| format!("; a drop of the liquid's volume rests at {a:.2} deg (cos theta_r = cos theta - tau / (gamma_GL r))"))
                 .unwrap_or_default();
             println!("  line:      tension of the contact line tau = {tau:.4e} N (the local Young's law within the cutoff){drop}");
+        }
+        let points = w["wetted_area_points"].as_u64().unwrap_or(1);
+        if points == 1 {
+            println!("  wetted:    each face by the switch at its centroid (capillarity.wetted_area_points = 1)");
+        } else {
+            println!("  wetted:    each face's area integrated over {points} x {points} Gauss points (capillarity.wetted_area_points)");
         }
     }
     for key in &plan.ignored_keys {

@@ -53,6 +53,14 @@ fn the_wetting_calibration_and_line_tension_are_shown() {
         printed.contains("tau = 1.5776e-11 N") && printed.contains("rests at 51.86 deg"),
         "{printed}"
     );
+    // The scene integrates each face's wetted area over 4 x 4 points; the
+    // default spreading scene takes the centroid.
+    assert_eq!(w["wetted_area_points"], 4, "{w}");
+    assert!(printed.contains("integrated over 4 x 4 Gauss points"), "{printed}");
+    let spreading = repo().join("scenes/droplet-spreading.toml");
+    assert_eq!(json_of(&spreading)["wetting"]["wetted_area_points"], 1);
+    let printed = String::from_utf8_lossy(&check(&[spreading.to_str().unwrap()]).stdout).into_owned();
+    assert!(printed.contains("by the switch at its centroid"), "{printed}");
     // Complete wetting (the micrometre drop at 0 degrees) has no line at rest.
     let w = &json_of(&repo().join("scenes/large-droplet.toml"))["wetting"];
     assert!(w["line_tension_n"].is_null() && w["size_corrected_angle_deg"].is_null(), "{w}");

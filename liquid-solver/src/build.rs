@@ -93,6 +93,7 @@ pub fn liquid_config(liquid: &LiquidPlan, gamma_w_n_per_m: f64, dt: &TimeStep, s
         capillarity: CapillarityConfig {
             gamma_gl_n_per_m: liquid.gamma_gl_n_per_m,
             gamma_w_n_per_m,
+            wetted_area_points: liquid.wetted_area_points,
         },
         time_step: match *dt {
             TimeStep::Auto => TimeStepChoice::Auto { safety_factor },

@@ -12,6 +12,9 @@ pub struct CapillarityConfig {
     /// Net wetting tension gamma_w = gamma_LS - gamma_GS on wetted faces, N/m
     /// (unused while every face weight is 0, as for a free drop).
     pub gamma_w_n_per_m: f64,
+    /// Gauss points per side of each face's wetted-area rule
+    /// (`interface::adhesion::WettedAreaRule`; 1: the face's centroid).
+    pub wetted_area_points: usize,
 }
 
 /// How the time step is chosen.
@@ -56,6 +59,7 @@ impl LiquidConfig {
             capillarity: CapillarityConfig {
                 gamma_gl_n_per_m: 0.0728,
                 gamma_w_n_per_m: 0.0,
+                wetted_area_points: 1,
             },
             time_step: TimeStepChoice::Auto { safety_factor: 0.5 },
             initial_velocity_m_per_s: Vec3::zeros(),
@@ -82,6 +86,11 @@ impl LiquidConfig {
         assert!(non_negative(m.viscosity_pa_s), "liquid viscosity {}", m.viscosity_pa_s);
         assert!(non_negative(self.capillarity.gamma_gl_n_per_m), "{:?}", self.capillarity);
         assert!(self.capillarity.gamma_w_n_per_m.is_finite(), "{:?}", self.capillarity);
+        assert!(
+            (1..=interface::adhesion::MAX_WETTED_AREA_POINTS).contains(&self.capillarity.wetted_area_points),
+            "{:?}",
+            self.capillarity
+        );
         match self.time_step {
             TimeStepChoice::Auto { safety_factor } => assert!(safety_factor > 0.0 && safety_factor <= 1.0, "safety factor {safety_factor}"),
             TimeStepChoice::Fixed { dt_s } => assert!(positive(dt_s), "fixed time step {dt_s}"),

@@ -5,7 +5,8 @@
 //!
 //! A surface face is *wetted* when its wetted fraction w_f is at least 1/2
 //! (see `interface::adhesion::WettingSwitch`: the face centroid within about
-//! 1.6 equilibrium gaps of the solid). The contact line is the set of surface
+//! 1.6 equilibrium gaps of the solid; with a rule of several points, the
+//! face at least half wetted by area). The contact line is the set of surface
 //! edges shared by a wetted and a free face; its nodes are the nodes of those
 //! edges. The edges come from the surface topology, built once.
 //!
@@ -311,10 +312,7 @@ mod tests {
                 });
             }
         }
-        let wet = |on: bool| FaceWetting {
-            w: if on { 1.0 } else { 0.0 },
-            dw_dc: Vec3::zeros(),
-        };
+        let wet = |on: bool| FaceWetting::uniform(if on { 1.0 } else { 0.0 });
         let on_sphere: Vec<FaceWetting> = (0..faces.len()).map(|f| wet(f / sectors >= 3)).collect();
         // The top ring wets another solid: not free, so its edges with the
         // free ring below are no contact line on the sphere.
@@ -355,10 +353,7 @@ mod tests {
             .iter()
             .map(|q| {
                 let c = q.nodes.iter().map(|&n| x[n]).sum::<Vec3>() / 4.0;
-                FaceWetting {
-                    w: if c.z < 1e-13 { 1.0 } else { 0.0 },
-                    dw_dc: Vec3::zeros(),
-                }
+                FaceWetting::uniform(if c.z < 1e-13 { 1.0 } else { 0.0 })
             })
             .collect();
         let edges = SurfaceEdges::new(&faces);

@@ -16,8 +16,9 @@
 //! copper). So the integral is taken once per coupling step, at the step's
 //! start: the traction -u n at the rule's points as consistent nodal forces
 //! and, for every face, the wetted fraction of its centroid's gap and its
-//! gradient (`interface::adhesion::WettingSwitch`), which the capillary
-//! energy and its exact gradient use. The bulk then takes as many substeps
+//! gradient (`interface::adhesion::WettingSwitch`), or of each point of the
+//! face's wetted-area rule (`interface::adhesion::WettedAreaRule`), which
+//! the capillary energy and its exact gradient use. The bulk then takes as many substeps
 //! as its own stable step and the LJ wall's stiffness ask for, and before
 //! each the adhesion force of every node within the cutoff is its linear
 //! model about the step's start (`WallModel`: the force there plus the
@@ -71,7 +72,7 @@
 //! energy ledger (kinetic, bulk, surface, adhesion).
 
 use crate::build::LiquidBuild;
-use crate::capillarity::FaceWetting;
+use crate::capillarity::{FaceWetting, PointWetting};
 use crate::contact::{measure, meniscus, SurfaceEdges, CAP_FIT_HEIGHT_M};
 use crate::error::LiquidError;
 use crate::relay::CubeSphereRows;
@@ -81,7 +82,7 @@ use crate::Vec3;
 use fem::{SurfaceMesh, SurfacePoint};
 use interface::adhesion::{
     equilibrium_gap_truncated, plate_energy_truncated, HeldAdhesion, HoldCounts, LinearWall, LjParams, PreparedPartner, TargetLoads,
-    WettingSwitch,
+    WettedAreaRule, WettingSwitch,
 };
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
@@ -602,24 +603,51 @@ impl LiquidParticipant {
         self.state.time = self.solver.time_s();
     }
 
-    /// The wetting of every face from its centroid's gap to `partner`: one
-    /// closest-point query per face and substep, so the faces run in
-    /// parallel (collected in face order: the same for any thread count).
+    /// The wetting of every face from its gaps to `partner` under the
+    /// solver's wetted-area rule (`interface::adhesion::WettedAreaRule`):
+    /// the centroid's, one closest-point query per face; with a rule of
+    /// several points, one per point of each face that can reach the
+    /// partner's cutoff (the others are dry). Once per coupling step, the
+    /// faces in parallel (collected in face order: the same for any thread
+    /// count).
     fn face_wetting(&self, partner: &PreparedPartner, switch: &WettingSwitch) -> Vec<FaceWetting> {
         use rayon::prelude::*;
         let x = self.solver.positions();
+        let rule = self.solver.wetted_area_rule();
+        let at = |p: Vec3| match partner.gap(p) {
+            Some((g, grad)) => {
+                let (w, dw) = switch.fraction(g);
+                (w, grad * dw)
+            }
+            None => (0.0, Vec3::zeros()),
+        };
         self.solver
             .surface_faces()
             .par_iter()
             .map(|q| {
-                let c = q.nodes.iter().map(|&n| x[n]).sum::<Vec3>() * 0.25;
-                match partner.gap(c) {
-                    Some((g, grad)) => {
-                        let (w, dw) = switch.fraction(g);
-                        FaceWetting { w, dw_dc: grad * dw }
-                    }
-                    None => FaceWetting::default(),
+                let corners = q.nodes.map(|n| x[n]);
+                let (c, radius) = WettedAreaRule::reach(&corners);
+                if rule.is_centroid() {
+                    let (w, dw_dc) = at(c);
+                    return FaceWetting {
+                        w,
+                        dw_dc,
+                        points: Vec::new(),
+                    };
                 }
+                if !partner.reaches(c, radius) {
+                    return FaceWetting::default();
+                }
+                let points = rule
+                    .points()
+                    .iter()
+                    .map(|point| {
+                        let (p, area_m2) = WettedAreaRule::place(point, &corners);
+                        let (w, dw_dx) = at(p);
+                        PointWetting { w, dw_dx, area_m2 }
+                    })
+                    .collect();
+                FaceWetting::from_points(points)
             })
             .collect()
     }
@@ -635,7 +663,7 @@ impl LiquidParticipant {
         };
         for part in parts {
             for (a, b) in out.iter_mut().zip(&part) {
-                *a = a.or(*b);
+                *a = a.or(b);
             }
         }
         out
@@ -863,8 +891,8 @@ impl LiquidParticipant {
     fn sphere_wetting_force(&self, partners: &[PreparedPartner], switch: &WettingSwitch) -> Vec3 {
         let on_sphere = self.face_wetting(&partners[0], switch);
         let others = self.combined_wetting(&partners[1..], switch);
-        let share = on_sphere.iter().zip(&others).map(|(s, p)| s.dw_dc * (1.0 - p.w));
-        self.solver.wetting_force_of(share)
+        let share: Vec<FaceWetting> = on_sphere.iter().zip(&others).map(|(s, p)| s.share_beside(p)).collect();
+        self.solver.wetting_force_of(share.iter())
     }
 
     /// The energy ledger's total against a rigid plate (kinetic, stored,

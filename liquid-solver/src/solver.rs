@@ -49,6 +49,7 @@ use crate::element::{self, ElementResponse, KernelMaterial};
 use crate::error::LiquidError;
 use crate::Vec3;
 use fem::{HexMesh, Quad, SurfacePoint, SurfaceQuadrature};
+use interface::adhesion::WettedAreaRule;
 use interface::exchange::LengthMismatch;
 use interface::guard::{Cause, Instability, COLLAPSED_STEP_FRACTION};
 use rayon::prelude::*;
@@ -251,6 +252,8 @@ pub struct LiquidModel {
 pub(crate) struct Loads {
     external_force: Vec<Vec3>,
     pub(crate) wetting: Vec<FaceWetting>,
+    /// How the faces' wetted area is integrated (`wetting`'s points).
+    pub(crate) wetting_rule: WettedAreaRule,
 }
 
 /// Buffers of one force evaluation (per element, per face, per node).
@@ -414,7 +417,7 @@ impl LiquidModel {
         let t1 = std::time::Instant::now();
         let cap = self.config.capillarity;
         let faces = &self.faces;
-        let wetting = &loads.wetting;
+        let (wetting, rule) = (&loads.wetting, &loads.wetting_rule);
         scratch
             .face
             .par_iter_mut()
@@ -423,7 +426,7 @@ impl LiquidModel {
             .for_each(|(f, out)| {
                 let xf = faces[f].nodes.map(|n| x[n]);
                 let (area_m2, energy_j, force) =
-                    capillarity::face_response_wetted(&xf, cap.gamma_gl_n_per_m, cap.gamma_w_n_per_m, &wetting[f]);
+                    capillarity::face_response_wetted(&xf, cap.gamma_gl_n_per_m, cap.gamma_w_n_per_m, &wetting[f], rule);
                 *out = FaceResponse { area_m2, energy_j, force };
             });
         let t2 = std::time::Instant::now();
@@ -474,6 +477,7 @@ impl LiquidSolver {
     /// error: scenes are validated before they reach the solver).
     pub fn new(mesh: HexMesh, config: LiquidConfig) -> Result<Self, LiquidError> {
         config.assert_valid();
+        let wetting_rule = WettedAreaRule::new(config.capillarity.wetted_area_points);
         if mesh.elements.is_empty() {
             return Err(LiquidError::Mesh("the mesh has no elements".into()));
         }
@@ -546,6 +550,7 @@ impl LiquidSolver {
             loads: Loads {
                 external_force: vec![Vec3::zeros(); n_nodes],
                 wetting: vec![FaceWetting::default(); n_faces],
+                wetting_rule,
             },
             scratch: Scratch {
                 elem: vec![
@@ -847,28 +852,34 @@ impl LiquidSolver {
     }
 
     /// The resultant of the capillary forces that come from the wetted
-    /// fractions' dependence on the gap, N: `-Σ_f A_f (gamma_w - gamma_GL)
-    /// dw_f/dc` (the rest of the capillary forces has no resultant). It is
-    /// an interaction with the solid: the solid feels its opposite.
+    /// fractions' dependence on the gap, N: `-(gamma_w - gamma_GL) Σ_f
+    /// ∂A_w,f/∂(gap points)` ([`FaceWetting::wetted_area_pull`]; the rest
+    /// of the capillary forces has no resultant). It is an interaction with
+    /// the solid: the solid feels its opposite.
     pub fn wetting_force(&self) -> Vec3 {
-        self.wetting_force_of(self.loads.wetting.iter().map(|w| w.dw_dc))
+        self.wetting_force_of(self.loads.wetting.iter())
     }
 
-    /// The same resultant for given per-face gradients `dw_f/dc` (1/m, in
-    /// face order), N: `-Σ_f A_f (gamma_w - gamma_GL) dw_f/dc` at the
-    /// current positions. With several solids it gives one solid's share
-    /// (its part of the chain rule of the combined fraction).
-    pub fn wetting_force_of(&self, dw_dc: impl Iterator<Item = Vec3>) -> Vec3 {
+    /// The same resultant for given wettings (in face order) at the current
+    /// positions, N. With several solids it gives one solid's share (its
+    /// part of the chain rule of the combined fraction,
+    /// [`FaceWetting::share_beside`]).
+    pub fn wetting_force_of<'a>(&self, wetting: impl Iterator<Item = &'a FaceWetting>) -> Vec3 {
         let cap = self.model.config.capillarity;
         let dg = cap.gamma_w_n_per_m - cap.gamma_gl_n_per_m;
         let x = &self.state.positions_m;
+        let rule = &self.loads.wetting_rule;
         self.model
             .faces
             .iter()
-            .zip(dw_dc)
-            .filter(|(_, d)| *d != Vec3::zeros())
-            .map(|(f, d)| -d * (fem::surface::quad_area(&f.nodes.map(|n| x[n])) * dg))
+            .zip(wetting)
+            .map(|(f, w)| -w.wetted_area_pull(&f.nodes.map(|n| x[n]), rule, dg))
             .sum()
+    }
+
+    /// How the faces' wetted area is integrated (the centroid by default).
+    pub fn wetted_area_rule(&self) -> &WettedAreaRule {
+        &self.loads.wetting_rule
     }
 
     /// Sets the wetting of each surface face (its wetted fraction w_f in
@@ -879,7 +890,18 @@ impl LiquidSolver {
         if let Some((i, w)) = wetting.iter().enumerate().find(|(_, w)| !(0.0..=1.0).contains(&w.w)) {
             return Err(LiquidError::Input(format!("face {i}: wetted fraction {} outside [0, 1]", w.w)));
         }
-        self.loads.wetting.copy_from_slice(wetting);
+        let points = self.loads.wetting_rule.points().len();
+        if let Some((i, w)) = wetting
+            .iter()
+            .enumerate()
+            .find(|(_, w)| !w.points.is_empty() && w.points.len() != points)
+        {
+            return Err(LiquidError::Input(format!(
+                "face {i}: {} wetting points against the rule's {points}",
+                w.points.len()
+            )));
+        }
+        self.loads.wetting.clone_from_slice(wetting);
         Ok(())
     }
 

@@ -248,6 +248,29 @@ fn energy_is_conserved_without_viscosity() {
     assert!(drift < QUADRATURE_DRIFT, "energy drift {drift:e}");
 }
 
+/// The same with each face's wetted area integrated over 4 x 4 points
+/// (`capillarity.wetted_area_points`): the forces are the gradient of that
+/// energy too, and it holds four times closer (measured 4.2e-4 against
+/// 1.8e-3 with the centroid; 5.1e-2 without the points' gap term).
+#[test]
+fn energy_is_conserved_without_viscosity_with_a_rule_of_points() {
+    let text = wetting_plan_text(50.0, 1e-7).replace(
+        "target_contact_angle_deg = 50",
+        "target_contact_angle_deg = 50\nwetted_area_points = 4",
+    );
+    assert!(text.contains("wetted_area_points = 4"));
+    let plan = Plan::from_toml_str(&text, "drop-above-plate", Path::new(".")).unwrap();
+    let (totals, wetted) = ledger(&plan, 1500, 2e-15);
+    let (_, wetted_at_centroids) = ledger(&wetting_plan(50.0, 1e-7), 1500, 2e-15);
+    let e0 = totals[0];
+    let drift = totals.iter().map(|e| (e - e0).abs()).fold(0.0, f64::max) / e0.abs();
+    println!(
+        "3 ps, 2 fs steps, 4 x 4 points: largest |E - E0| / |E0| = {drift:.3e}, wetted area {wetted:.3e} m^2 (centroids: {wetted_at_centroids:.3e})"
+    );
+    assert!(wetted > 1e-18, "the drop wets the plate: {wetted:e} m^2");
+    assert!(drift < 1e-3, "energy drift {drift:e}");
+}
+
 /// Largest |E - E0| / |E0| over 3 ps with 20 fs coupling steps: the
 /// adhesion integral is taken once per coupling step and the bulk substeps
 /// see the LJ wall through its linear model, which misses how the force

@@ -30,10 +30,7 @@ fn wetted_cap_on(mesh: fem::HexMesh) -> LiquidSolver {
         .iter()
         .map(|f| {
             let c = f.nodes.iter().map(|&n| x[n]).sum::<Vec3>() / 4.0;
-            FaceWetting {
-                w: if c.z < -0.85 * R { 1.0 } else { 0.0 },
-                dw_dc: Vec3::zeros(),
-            }
+            FaceWetting::uniform(if c.z < -0.85 * R { 1.0 } else { 0.0 })
         })
         .collect();
     s.set_face_wetting(&wetting).unwrap();
@@ -232,10 +229,7 @@ fn flattened_onto(n: usize, zc: f64) -> (LiquidSolver, f64) {
     let wetting: Vec<FaceWetting> = s
         .surface_faces()
         .iter()
-        .map(|f| FaceWetting {
-            w: if f.nodes.iter().all(|&a| on_plane(&x[a], zc)) { 1.0 } else { 0.0 },
-            dw_dc: Vec3::zeros(),
-        })
+        .map(|f| FaceWetting::uniform(if f.nodes.iter().all(|&a| on_plane(&x[a], zc)) { 1.0 } else { 0.0 }))
         .collect();
     s.set_face_wetting(&wetting).unwrap();
     (s, zc)

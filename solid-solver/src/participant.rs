@@ -24,7 +24,7 @@ use crate::config::SolidConfig;
 use crate::ridge::surface_relief;
 use crate::substrate::{Holding, Substrate, SubstrateCheckpoint};
 use crate::{SolidError, Vec3};
-use interface::adhesion::{equilibrium_gap_truncated, HeldAdhesion, HoldCounts, LinearWall, LjParams, WettingReaction};
+use interface::adhesion::{equilibrium_gap_truncated, HeldAdhesion, HoldCounts, LinearWall, LjParams, WettedAreaRule, WettingReaction};
 use interface::exchange::{nodal_tractions, Face, Geometry, InterfaceDescription, InterfaceState, Observables, Role, StepReport};
 use interface::guard::substeps;
 use interface::participant::{Participant, ParticipantError};
@@ -87,6 +87,7 @@ impl SolidParticipant {
                 let reaction = WettingReaction {
                     switch: adhesion.switch(),
                     excess_tension_n_per_m: wetting.gamma_w_n_per_m(gamma_gl, adhesion) - gamma_gl,
+                    rule: WettedAreaRule::new(liquid.wetted_area_points),
                 };
                 (Some(adhesion.law(Role::Solid)), Some(reaction))
             }
@@ -348,7 +349,7 @@ mod tests {
         let plan = Plan::from_toml_str(&text, "droplet-spreading.toml", Path::new("../scenes")).unwrap();
         let mut held = SolidParticipant::from_plan(&plan).unwrap();
         // The same copper (one static start: it is the slow part) taking its integral every step.
-        let mut every = SolidParticipant::new(held.sub.clone(), held.law).with_wetting(held.wetting);
+        let mut every = SolidParticipant::new(held.sub.clone(), held.law).with_wetting(held.wetting.clone());
         assert!(!every.observables().contains_key("adhesion_integrals"));
         let mut first = Vec3::zeros();
         for z in [0.22e-9, 0.22e-9, 0.219e-9, 0.219e-9] {

@@ -72,10 +72,10 @@ fn first_rezone_keeps_the_drop(out: &std::path::Path, rise: f64, volume: f64, ar
 }
 
 /// `scenes/<name>` (a relaying scene) on a coarse drop (divisions [6, 3],
-/// the automatic step) to `end_s`, every step recorded, over iceoryx2 and in
-/// one process into `d`; the two recordings agree bit for bit. The
-/// in-process run's directory and what it printed.
-fn coarse_relayed_run(d: &std::path::Path, name: &str, end_s: &str, tag: &str) -> (std::path::PathBuf, String) {
+/// the automatic step) with the further `edits` to `end_s`, every step
+/// recorded, over iceoryx2 and in one process into `d`; the two recordings
+/// agree bit for bit. The in-process run's directory and what it printed.
+fn coarse_relayed_run(d: &std::path::Path, name: &str, edits: &[(&str, &str)], end_s: &str, tag: &str) -> (std::path::PathBuf, String) {
     let text = std::fs::read_to_string(repo().join("scenes").join(name)).unwrap();
     for key in [
         "rezone_below_quality = 0.5",
@@ -84,9 +84,9 @@ fn coarse_relayed_run(d: &std::path::Path, name: &str, end_s: &str, tag: &str) -
     ] {
         assert!(text.contains(key), "the scene relays its contact line: {key}");
     }
-    let edits = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
+    let coarse = [("mesh = \"mesh1\"", "divisions = [6, 3]"), ("dt_s = 2.0e-14", "dt_s = \"auto\"")];
     let mut scene_text = text.clone();
-    for (from, to) in edits {
+    for &(from, to) in coarse.iter().chain(edits) {
         assert!(scene_text.contains(from), "the scene changed: {from}");
         scene_text = scene_text.replacen(from, to, 1);
     }
@@ -161,18 +161,18 @@ fn spreading_rezoned_by_positions_or_affinely_keeps_the_drop() {
 /// `liquid.rezone_contact_line = "relay"` through the user's path: a coarse
 /// cube-sphere drop (6 divisions, 3 layers) spreading at 50 degrees on the
 /// rigid plate of `scenes/equilibrium-50.toml` (which relays its contact
-/// line), at the automatic step, over
-/// iceoryx2 and in one process. The two agree bit for bit; the base is
-/// handed on to the bottom face and one side row at 63.6 ps (measured; the
-/// next relay comes at 74.7 ps), so the contact line becomes that row's 24
-/// edges (from 8: the base had been the drop's first four faces,
-/// stretched), and across the relay's step the volume moves by less than
-/// 1e-3 and the contact radius by less than 2e-2 (measured 6.8e-5 and
-/// 1.7e-3).
+/// line and integrates each face's wetted area over 4 x 4 points), at the
+/// automatic step, over iceoryx2 and in one process. The two agree bit for
+/// bit; the base is handed on to the bottom face and one side row at
+/// 58.7 ps (measured; 63.6 ps with the faces wetted at their centroids), so
+/// the contact line becomes that row's 24 edges (from 8: the base had been
+/// the drop's first four faces, stretched), and across the relay's step the
+/// volume moves by less than 1e-3 and the contact radius by less than 2e-2
+/// (measured 6.9e-5 and 2.6e-3).
 #[test]
 fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
     let d = scratch("relay");
-    let (mem, printed) = coarse_relayed_run(&d, "equilibrium-50.toml", "6.6e-11", "relay");
+    let (mem, printed) = coarse_relayed_run(&d, "equilibrium-50.toml", &[], "6.6e-11", "relay");
     assert!(printed.contains("relays of the contact line (base: 1 side rows)"), "{printed}");
     let summary: serde_json::Value = read_summary(&mem);
     assert_eq!(summary["liquid_mesh"]["relays"], 1, "{summary}");
@@ -206,16 +206,19 @@ fn a_relayed_contact_line_moves_through_the_mesh_and_keeps_the_drop() {
 /// A hydrophobic drop's base stays within the cube's bottom face and never
 /// asks for a side row; where a rezone leaves its mesh tangling, its contact
 /// line goes to one of the bottom face's square rings instead. The 120
-/// degree scene on a coarse drop (divisions [6, 3], the automatic step)
-/// relays to a ring at about 72 ps (measured: the mesh from 0.167 to
-/// 0.594, at 138 degrees), over iceoryx2 as in one process bit for bit,
-/// with the volume and the contact radius kept across the relay's step
-/// (measured: 2.9e-5 and 2.9e-3), and its mesh stays above the tangling
-/// warning to 120 ps.
+/// degree scene on a coarse drop (divisions [6, 3], the automatic step),
+/// its faces wetted at their centroids, relays to a ring at about 72 ps
+/// (measured: the mesh from 0.167 to 0.594, at 138 degrees), over iceoryx2
+/// as in one process bit for bit, with the volume and the contact radius
+/// kept across the relay's step (measured: 2.9e-5 and 2.9e-3), and its
+/// mesh stays above the tangling warning to 120 ps. (With the scene's own
+/// 4 x 4 points per face the same drop needs no relay: one rezone, its mesh
+/// above 0.50 to 120 ps.)
 #[test]
 fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
     let d = scratch("ring-relay");
-    let (mem, _) = coarse_relayed_run(&d, "equilibrium-120.toml", "1.2e-10", "ring");
+    let centroids = [("wetted_area_points = 4", "wetted_area_points = 1")];
+    let (mem, _) = coarse_relayed_run(&d, "equilibrium-120.toml", &centroids, "1.2e-10", "ring");
     let summary: serde_json::Value = read_summary(&mem);
     assert!(summary["liquid_mesh"]["relays"].as_u64() >= Some(1), "{summary}");
     assert_eq!(summary["liquid_mesh"]["relay_rows"], 0, "no side row: {summary}");

@@ -40,7 +40,9 @@ use anyhow::{bail, Context};
 use fem::generators::{cube_sphere, o_grid_cylinder};
 use fem::surface::SurfaceMesh;
 use fem::{HexMesh, Quad, Vec3};
-use interface::adhesion::{equilibrium_gap_truncated, LjParams, Partner, PreparedPartner, TargetLoads, WettingReaction, WettingSwitch};
+use interface::adhesion::{
+    equilibrium_gap_truncated, LjParams, Partner, PreparedPartner, TargetLoads, WettedAreaRule, WettingReaction, WettingSwitch,
+};
 use interface::exchange::Face;
 use interface::participant::Participant;
 use interface::scene::DEFAULT_SAFETY_FACTOR;
@@ -383,6 +385,7 @@ fn wetting_reaction(law: &LjParams) -> WettingReaction {
     WettingReaction {
         switch,
         excess_tension_n_per_m: switch.calibrated_tension(GAMMA_GL_N_PER_M, THETA_DEG) - GAMMA_GL_N_PER_M,
+        rule: WettedAreaRule::default(),
     }
 }
 

@@ -44,7 +44,7 @@ pub use prepared::{PreparedPartner, TargetLoads, TARGET_MAX_DEPTH, TARGET_TOLERA
 pub use sphere::{sphere_stress, sphere_stress_as_printed, sphere_stress_truncated, SphereStress};
 pub use surface::{stresses, stresses_with, tractions, tractions_with, ClosestPoint, Options, Partner, PartnerMesh, Search, Target};
 pub use wall::{HeldAdhesion, HeldLoads, HoldCounts, LinearWall, WallSpring, HOLD_BALANCE_DRIFT};
-pub use wetting::{WettingReaction, WettingSwitch};
+pub use wetting::{RulePoint, WettedAreaRule, WettingReaction, WettingSwitch, MAX_WETTED_AREA_POINTS};
 
 /// Errors of the adhesion law and its quadrature; messages name the
 /// offending parameter, its value and the valid range.

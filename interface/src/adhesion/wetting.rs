@@ -68,8 +68,109 @@
 //! law: the 5 nm drop at 50 degrees (r = 8.6 nm) at 51.9 degrees.
 
 use super::plate::{equilibrium_gap_truncated, plate_energy_truncated, plate_normal_traction_truncated};
+use super::quadrature::gauss_legendre;
 use super::{LjParams, PartnerMesh};
 use fem::Vec3;
+
+/// The largest number of points per side of [`WettedAreaRule`]
+/// (`capillarity.wetted_area_points`).
+pub const MAX_WETTED_AREA_POINTS: usize = 8;
+
+/// How a liquid face's wetted area is integrated (`capillarity.wetted_area_points`).
+///
+/// With one point (the default) a face is wetted by the fraction w(g(c)) of
+/// its centroid c, and its wetting energy is A_f (gamma_w - gamma_GL) w(g(c)).
+/// The switch falls from 0.9 to 0.1 within about 0.4 nm of gap, less than
+/// one face of the 5 nm drop's mesh (0.8 nm), so that energy depends on
+/// where the nodes sit on the surface, not only on the surface: sliding the
+/// nodes of a plane meeting a plate at 90 degrees along it by part of a
+/// face changes its wetted area by up to 48 % of a face. With n
+/// points per side the wetted area is the n x n Gauss–Legendre rule of the
+/// face's own area element,
+///
+/// A_w = Σ_p ω_p |n(ξ_p)| w(g(x(ξ_p))),   n = x_ξ × x_η,
+///
+/// and the face's energy gamma_GL A_f + (gamma_w - gamma_GL) A_w; the same
+/// slide changes the wetted area by 21 % of a face with 2 points, 7.1 %
+/// with 4, 3.3 % with 6, 1.7 % with 8 (slowly: w'' jumps at a0). Faces
+/// farther than the cutoff from the partner at every point are dry and
+/// cost nothing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WettedAreaRule {
+    points: Vec<RulePoint>,
+}
+
+/// One point of a [`WettedAreaRule`] on the reference quad [-1, 1]^2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RulePoint {
+    /// Weight ω_p (the weights sum to 4).
+    pub weight: f64,
+    /// Bilinear shape functions N_a at the point.
+    pub shape: [f64; 4],
+    /// Their derivatives [∂N_a/∂ξ, ∂N_a/∂η].
+    pub shape_gradients: [[f64; 4]; 2],
+}
+
+impl Default for WettedAreaRule {
+    fn default() -> Self {
+        Self::new(1)
+    }
+}
+
+impl WettedAreaRule {
+    /// The n x n rule (`points_per_side` in 1..=[`MAX_WETTED_AREA_POINTS`]);
+    /// 1 is the centroid (the face wetted uniformly).
+    ///
+    /// # Panics
+    /// Outside that range (the scene's check refuses it first).
+    pub fn new(points_per_side: usize) -> Self {
+        assert!(
+            (1..=MAX_WETTED_AREA_POINTS).contains(&points_per_side),
+            "wetted-area rule with {points_per_side} points per side"
+        );
+        let (x, w) = gauss_legendre(points_per_side);
+        let mut points = Vec::with_capacity(x.len() * x.len());
+        for (&eta, &we) in x.iter().zip(w) {
+            for (&xi, &wx) in x.iter().zip(w) {
+                points.push(RulePoint {
+                    weight: wx * we,
+                    shape: fem::quad4::shape([xi, eta]),
+                    shape_gradients: fem::quad4::shape_gradients([xi, eta]),
+                });
+            }
+        }
+        Self { points }
+    }
+
+    /// Whether the rule is the centroid alone (the face wetted uniformly).
+    pub fn is_centroid(&self) -> bool {
+        self.points.len() == 1
+    }
+
+    /// The points, row by row in η, each row in ξ.
+    pub fn points(&self) -> &[RulePoint] {
+        &self.points
+    }
+
+    /// The position x(ξ_p) of `point` on the face `corners` and the area
+    /// element's weight there, ω_p |n(ξ_p)|, m and m^2.
+    pub fn place(point: &RulePoint, corners: &[Vec3; 4]) -> (Vec3, f64) {
+        let [t_xi, t_eta] = fem::quad4::tangents(&point.shape_gradients, corners);
+        (
+            fem::quad4::interpolate(&point.shape, corners),
+            point.weight * t_xi.cross(&t_eta).norm(),
+        )
+    }
+
+    /// The distance from the mean of `corners` to the farthest corner, m: no
+    /// point of the face is farther from that mean (the face lies in the
+    /// convex hull of its corners), so a face whose mean is farther than the
+    /// cutoff plus this from the partner is dry at every point.
+    pub fn reach(corners: &[Vec3; 4]) -> (Vec3, f64) {
+        let c = corners.iter().sum::<Vec3>() * 0.25;
+        (c, corners.iter().map(|x| (x - c).norm()).fold(0.0, f64::max))
+    }
+}
 
 /// The wetted fraction of a liquid surface element from its gap (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -158,29 +259,33 @@ impl WettingSwitch {
     }
 }
 
-/// The wetting energy as an interaction: E_w = Σ_f A_f (gamma_w - gamma_GL)
-/// w(g(c_f)) over the liquid faces f (area A_f, centroid c_f = the mean of
-/// its corners, gap g to the solid). The liquid feels its gradient with
-/// respect to the liquid nodes (through A_f and c_f); this is the other
-/// half, the gradient with respect to the solid surface, which moves g.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The wetting energy as an interaction: E_w = Σ_f (gamma_w - gamma_GL)
+/// A_w,f over the liquid faces f, with the wetted area A_w,f of the
+/// [`WettedAreaRule`] (A_f w(g(c_f)) for the centroid c_f, the mean of its
+/// corners, with one point). The liquid feels its gradient with respect to
+/// the liquid nodes; this is the other half, the gradient with respect to
+/// the solid surface, which moves the gaps g.
+#[derive(Clone, Debug, PartialEq)]
 pub struct WettingReaction {
     /// The switch.
     pub switch: WettingSwitch,
     /// gamma_w - gamma_GL, N/m: what a wetted face costs beyond a free one.
     pub excess_tension_n_per_m: f64,
+    /// The rule of the liquid faces' wetted area (the liquid's own).
+    pub rule: WettedAreaRule,
 }
 
 impl WettingReaction {
     /// Adds to `forces` (N, one per solid surface node of `solid`'s
     /// numbering) the reaction of the liquid faces `liquid_faces` over
-    /// `liquid_positions` (m): for each face with dw/dg != 0,
-    /// A_f (gamma_w - gamma_GL) (dw/dg) e_g at the closest point of the
+    /// `liquid_positions` (m): for each point of each face's rule with
+    /// dw/dg != 0, its area weight (the face's area A_f for the centroid)
+    /// times (gamma_w - gamma_GL) (dw/dg) e_g at the closest point of the
     /// solid (e_g the unit gap gradient), spread over the corners of the
     /// solid face it lies on by that point's weights. `solid_faces` are
     /// the corners of `solid`'s faces in `forces`' numbering. Returns the
     /// total, N: minus the resultant of the liquid's gap-dependent capillary
-    /// forces. Faces in order (deterministic).
+    /// forces. Faces and points in order (deterministic).
     pub fn add_forces(
         &self,
         solid: &PartnerMesh,
@@ -193,21 +298,31 @@ impl WettingReaction {
         if self.excess_tension_n_per_m == 0.0 {
             return total;
         }
-        for face in liquid_faces {
-            let corners = face.map(|n| liquid_positions[n as usize]);
-            let centroid = corners.iter().sum::<Vec3>() * 0.25;
-            let Some(closest) = solid.closest(centroid) else {
-                continue;
+        let mut push = |x: Vec3, area_m2: f64| {
+            let Some(closest) = solid.closest(x) else {
+                return;
             };
             let (_, dw) = self.switch.fraction(closest.gap_m);
             if dw == 0.0 {
-                continue;
+                return;
             }
-            let f = closest.direction * (fem::surface::quad_area(&corners) * self.excess_tension_n_per_m * dw);
+            let f = closest.direction * (area_m2 * self.excess_tension_n_per_m * dw);
             for (&node, w) in solid_faces[closest.face].iter().zip(closest.weights) {
                 forces[node] += f * w;
             }
             total += f;
+        };
+        for face in liquid_faces {
+            let corners = face.map(|n| liquid_positions[n as usize]);
+            let (centroid, radius) = WettedAreaRule::reach(&corners);
+            if self.rule.is_centroid() {
+                push(centroid, fem::surface::quad_area(&corners));
+            } else if solid.reaches(centroid, radius) {
+                for point in self.rule.points() {
+                    let (x, area_m2) = WettedAreaRule::place(point, &corners);
+                    push(x, area_m2);
+                }
+            }
         }
         total
     }
@@ -273,6 +388,52 @@ mod tests {
             }
         }
         lo
+    }
+
+    /// The wetted area of a plane meeting the plate at `theta_deg`, meshed
+    /// by square faces of side h = 0.8 nm (the 5 nm drop's) in a strip of
+    /// width h from the plate up through the switch, as the mesh slides
+    /// along the plane by `shift_m` (m^2, plus what the slide moves out of
+    /// the strip's wetted end, so that the exact value does not change).
+    fn slid_wetted_area(s: &WettingSwitch, rule: &WettedAreaRule, theta_deg: f64, shift_m: f64) -> f64 {
+        let h = 0.8e-9;
+        let (sin, cos) = theta_deg.to_radians().sin_cos();
+        let at = |u: f64, y: f64| Vec3::new(-u * cos, y, s.equilibrium_gap_m() + u * sin);
+        let mut area = shift_m * h;
+        for k in -4..4 {
+            let u = k as f64 * h + shift_m;
+            let corners = [at(u, 0.0), at(u + h, 0.0), at(u + h, h), at(u, h)];
+            for point in rule.points() {
+                let (x, da) = WettedAreaRule::place(point, &corners);
+                area += da * s.fraction(x.z).0;
+            }
+        }
+        area
+    }
+
+    /// With the centroid alone a face's wetted area depends on where its
+    /// nodes sit on the surface, not only on the surface (module docs of
+    /// [`WettedAreaRule`]); more points per side take that out.
+    #[test]
+    fn more_points_make_the_wetted_area_a_function_of_the_surface() {
+        let s = scene_switch();
+        let face = 0.64e-18;
+        for theta in [50.0, 90.0, 120.0] {
+            let swing: Vec<f64> = [1, 2, 4, 6, 8]
+                .iter()
+                .map(|&n| {
+                    let rule = WettedAreaRule::new(n);
+                    let a: Vec<f64> = (0..=40)
+                        .map(|k| slid_wetted_area(&s, &rule, theta, 0.8e-9 * k as f64 / 40.0))
+                        .collect();
+                    let (lo, hi) = a.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+                    (hi - lo) / face
+                })
+                .collect();
+            eprintln!("{theta} degrees: the wetted area swings by {swing:.4?} of a face with 1, 2, 4, 6, 8 points per side");
+            assert!(swing.windows(2).all(|p| p[1] < 0.8 * p[0]), "{theta}: {swing:?}");
+            assert!(swing[0] > 0.3 && swing[2] < 0.1 && swing[4] < 0.03, "{theta}: {swing:?}");
+        }
     }
 
     /// The scenes' law: water on copper truncated at 1.5 nm.

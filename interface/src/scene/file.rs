@@ -61,6 +61,7 @@ pub(crate) struct CapillarityKeys {
     pub gamma_gl_n_per_m: f64,
     pub target_contact_angle_deg: Option<f64>,
     pub gamma_w_n_per_m: Option<f64>,
+    pub wetted_area_points: Option<u64>,
 }
 
 /// `[output]`.

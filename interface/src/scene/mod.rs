@@ -566,6 +566,35 @@ end_time_s = 1e-10
     }
 
     #[test]
+    fn the_wetted_area_rule_takes_one_to_eight_points_per_side() {
+        let with = |n: &str| {
+            spreading().replace(
+                "target_contact_angle_deg = 50.0",
+                &format!("target_contact_angle_deg = 50.0\nwetted_area_points = {n}"),
+            )
+        };
+        assert_eq!(parse(&spreading()).unwrap().liquid().unwrap().wetted_area_points, 1);
+        assert_eq!(parse(&with("4")).unwrap().liquid().unwrap().wetted_area_points, 4);
+        for bad in ["0", "9"] {
+            let msg = parse(&with(bad)).unwrap_err().to_string();
+            assert!(
+                msg.contains("capillarity.wetted_area_points") && msg.contains("1 to 8"),
+                "{bad}: {msg}"
+            );
+        }
+        for bad in ["-1", "2.5", "\"four\""] {
+            let msg = parse(&with(bad)).unwrap_err().to_string();
+            assert!(msg.contains("wetted_area_points"), "{bad}: {msg}");
+        }
+        let free = FREE.replace("gamma_gl_n_per_m = 0.0728", "gamma_gl_n_per_m = 0.0728\nwetted_area_points = 4");
+        let msg = parse(&free).unwrap_err().to_string();
+        assert!(
+            msg.contains("capillarity.wetted_area_points") && msg.contains("nothing to wet"),
+            "{msg}"
+        );
+    }
+
+    #[test]
     fn the_relayed_contact_line_needs_the_threshold_and_a_cube_sphere_drop() {
         let with = |extra: &str| spreading().replace("bulk_modulus_pa = 2.2e9", &format!("bulk_modulus_pa = 2.2e9\n{extra}"));
         let line = |text: &str| parse(text).unwrap().liquid().unwrap().rezone_contact_line;

@@ -91,6 +91,11 @@ pub struct LiquidPlan {
     /// step (`liquid.stop_when_folded`, false by default: the run goes on,
     /// and the coupler warns and reports when the fold came).
     pub stop_when_folded: bool,
+    /// Gauss points per side of each surface face's wetted-area rule
+    /// (`capillarity.wetted_area_points`, 1 to
+    /// [`crate::adhesion::MAX_WETTED_AREA_POINTS`]; 1, the default, is the
+    /// face's centroid; see [`crate::adhesion::WettedAreaRule`]).
+    pub wetted_area_points: usize,
 }
 
 /// The range of `liquid.rezone_below_quality`: a fresh cube-sphere drop
@@ -463,6 +468,9 @@ pub(crate) fn build(raw: SceneFile, origin: &str, base_dir: &Path, source: Strin
             if cap.gamma_w_n_per_m.is_some() {
                 return Err(not_applicable("capillarity.gamma_w_n_per_m", why));
             }
+            if cap.wetted_area_points.is_some() {
+                return Err(not_applicable("capillarity.wetted_area_points", why));
+            }
             let liquid = liquid(origin, base_dir, table, cap.gamma_gl_n_per_m)?;
             if liquid.rezone_below_quality.is_some() {
                 // A rezone holds the contact line's nodes; a free drop has
@@ -485,7 +493,12 @@ pub(crate) fn build(raw: SceneFile, origin: &str, base_dir: &Path, source: Strin
                 .capillarity
                 .ok_or_else(|| missing("capillarity", "a liquid needs [capillarity] with gamma_gl_n_per_m"))?;
             let gamma_gl = in_range("capillarity.gamma_gl_n_per_m", cap.gamma_gl_n_per_m, limits::GAMMA_GL, "N/m")?;
-            let liquid = liquid(origin, base_dir, table, gamma_gl)?;
+            let mut liquid = liquid(origin, base_dir, table, gamma_gl)?;
+            if let Some(n) = cap.wetted_area_points {
+                let max = crate::adhesion::MAX_WETTED_AREA_POINTS as f64;
+                liquid.wetted_area_points =
+                    check_range("capillarity.wetted_area_points", n as f64, 1.0, max, "points per side of a face")? as usize;
+            }
             let adhesion = check_adhesion(a, &liquid.body)?;
             if adhesion.refresh_gap_fraction > 0.0 && !matches!(substrate, SubstratePlan::Elastic(_)) {
                 return Err(not_applicable(
@@ -848,6 +861,7 @@ fn liquid(origin: &str, base_dir: &Path, mut table: toml::Table, gamma_gl: f64) 
         },
         rezone_contact_line,
         stop_when_folded: common.stop_when_folded.unwrap_or(false),
+        wetted_area_points: 1,
     })
 }
 
