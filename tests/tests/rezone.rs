@@ -246,3 +246,21 @@ fn a_hydrophobic_base_is_relayed_to_a_ring_of_the_bottom_face() {
     let worst_after = rows[first..].iter().map(|r| r[c("liquid.min_scaled_jacobian")]).fold(1.0, f64::min);
     assert!(worst_after > 0.2, "the mesh after the relay: {worst_after}");
 }
+
+/// The same coarse 120 degree drop with the scene's own 4 x 4 points per
+/// face (`capillarity.wetted_area_points`): its surface energy no longer
+/// depends on where the nodes sit on the surface, and it keeps its mesh
+/// without a relay, over iceoryx2 as in one process bit for bit (measured:
+/// one rezone, the mesh above 0.50 to 120 ps; with the centroid, above, its
+/// mesh falls to 0.167 by 72 ps and a ring relay lifts it).
+#[test]
+fn a_hydrophobic_base_wetted_over_points_keeps_its_mesh_without_a_relay() {
+    let d = scratch("points-no-relay");
+    let (mem, _) = coarse_relayed_run(&d, "equilibrium-120.toml", &[], "1.2e-10", "points");
+    let summary: serde_json::Value = read_summary(&mem);
+    let mesh = &summary["liquid_mesh"];
+    eprintln!("{mesh}");
+    assert_eq!(mesh["relays"], 0, "{mesh}");
+    assert!(mesh["rezones"].as_u64() <= Some(3), "{mesh}");
+    assert!(mesh["min_scaled_jacobian"].as_f64() > Some(0.45), "{mesh}");
+}
