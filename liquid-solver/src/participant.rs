@@ -626,15 +626,15 @@ impl LiquidParticipant {
             .par_iter()
             .map(|q| {
                 let corners = q.nodes.map(|n| x[n]);
-                let (c, radius) = WettedAreaRule::reach(&corners);
                 if rule.is_centroid() {
-                    let (w, dw_dc) = at(c);
+                    let (w, dw_dc) = at(WettedAreaRule::centroid(&corners));
                     return FaceWetting {
                         w,
                         dw_dc,
                         points: Vec::new(),
                     };
                 }
+                let (c, radius) = WettedAreaRule::reach(&corners);
                 if !partner.reaches(c, radius) {
                     return FaceWetting::default();
                 }

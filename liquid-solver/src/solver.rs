@@ -873,6 +873,7 @@ impl LiquidSolver {
             .faces
             .iter()
             .zip(wetting)
+            .filter(|(_, w)| w.dw_dc != Vec3::zeros() || !w.points.is_empty())
             .map(|(f, w)| -w.wetted_area_pull(&f.nodes.map(|n| x[n]), rule, dg))
             .sum()
     }

@@ -261,12 +261,9 @@ fn energy_is_conserved_without_viscosity_with_a_rule_of_points() {
     assert!(text.contains("wetted_area_points = 4"));
     let plan = Plan::from_toml_str(&text, "drop-above-plate", Path::new(".")).unwrap();
     let (totals, wetted) = ledger(&plan, 1500, 2e-15);
-    let (_, wetted_at_centroids) = ledger(&wetting_plan(50.0, 1e-7), 1500, 2e-15);
     let e0 = totals[0];
     let drift = totals.iter().map(|e| (e - e0).abs()).fold(0.0, f64::max) / e0.abs();
-    println!(
-        "3 ps, 2 fs steps, 4 x 4 points: largest |E - E0| / |E0| = {drift:.3e}, wetted area {wetted:.3e} m^2 (centroids: {wetted_at_centroids:.3e})"
-    );
+    println!("3 ps, 2 fs steps, 4 x 4 points: largest |E - E0| / |E0| = {drift:.3e}, wetted area {wetted:.3e} m^2");
     assert!(wetted > 1e-18, "the drop wets the plate: {wetted:e} m^2");
     assert!(drift < 1e-3, "energy drift {drift:e}");
 }

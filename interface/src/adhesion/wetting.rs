@@ -167,8 +167,13 @@ impl WettedAreaRule {
     /// convex hull of its corners), so a face whose mean is farther than the
     /// cutoff plus this from the partner is dry at every point.
     pub fn reach(corners: &[Vec3; 4]) -> (Vec3, f64) {
-        let c = corners.iter().sum::<Vec3>() * 0.25;
+        let c = Self::centroid(corners);
         (c, corners.iter().map(|x| (x - c).norm()).fold(0.0, f64::max))
+    }
+
+    /// The mean of `corners`, m: the centroid rule's one point.
+    pub fn centroid(corners: &[Vec3; 4]) -> Vec3 {
+        corners.iter().sum::<Vec3>() * 0.25
     }
 }
 
@@ -314,10 +319,12 @@ impl WettingReaction {
         };
         for face in liquid_faces {
             let corners = face.map(|n| liquid_positions[n as usize]);
-            let (centroid, radius) = WettedAreaRule::reach(&corners);
             if self.rule.is_centroid() {
-                push(centroid, fem::surface::quad_area(&corners));
-            } else if solid.reaches(centroid, radius) {
+                push(WettedAreaRule::centroid(&corners), fem::surface::quad_area(&corners));
+                continue;
+            }
+            let (centroid, radius) = WettedAreaRule::reach(&corners);
+            if solid.reaches(centroid, radius) {
                 for point in self.rule.points() {
                     let (x, area_m2) = WettedAreaRule::place(point, &corners);
                     push(x, area_m2);
